@@ -1,0 +1,17 @@
+# Cross toolchain for the CM-530's STM32F103RE (Cortex-M3) with Debian's arm-none-eabi-gcc and newlib.
+set(CMAKE_SYSTEM_NAME Generic)
+set(CMAKE_SYSTEM_PROCESSOR arm)
+set(CMAKE_C_COMPILER arm-none-eabi-gcc)
+set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
+set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
+set(CMAKE_OBJCOPY arm-none-eabi-objcopy CACHE FILEPATH "objcopy for .bin and .hex")
+set(CMAKE_SIZE arm-none-eabi-size CACHE FILEPATH "size for the flash and RAM report")
+# Compiler checks link a test program; without a linker script that needs a static library target.
+set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
+set(GAIT_CPU_FLAGS "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft")
+set(CMAKE_C_FLAGS_INIT "${GAIT_CPU_FLAGS} -ffunction-sections -fdata-sections")
+set(CMAKE_ASM_FLAGS_INIT "${GAIT_CPU_FLAGS}")
+set(CMAKE_EXE_LINKER_FLAGS_INIT "${GAIT_CPU_FLAGS} -nostartfiles -Wl,--gc-sections --specs=nano.specs --specs=nosys.specs")
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
