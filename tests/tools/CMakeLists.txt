@@ -1,0 +1,17 @@
+# The Python tools (tools/gaittools, tools/gaittool) under pytest: the flasher against the CM-530
+# bootloader emulator, the servo commands against a fake AX-12A bus and the project's simulated bus,
+# table-info on gaitc's tables. -B and -p no:cacheprovider keep the run from writing bytecode or
+# .pytest_cache into the source tree.
+add_test(NAME tools_pytest
+         COMMAND ${GAIT_VENV_PYTHON} -B -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR})
+# Programs of other stages, when this tree builds them; without one, the tests that need it skip.
+set(tools_env "")
+if(TARGET gaitc)
+  list(APPEND tools_env "GAITC=$<TARGET_FILE:gaitc>")
+endif()
+if(TARGET gait-simbus)
+  list(APPEND tools_env "GAIT_SIMBUS=$<TARGET_FILE:gait-simbus>")
+endif()
+if(tools_env)
+  set_tests_properties(tools_pytest PROPERTIES ENVIRONMENT "${tools_env}")
+endif()

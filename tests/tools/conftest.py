@@ -1,0 +1,78 @@
+"""Shared fixtures of the tools tests: import paths, a synthetic firmware image, gaitc, the CLI."""
+
+from __future__ import annotations
+
+import os
+import random
+import struct
+import subprocess
+import sys
+from pathlib import Path
+from typing import Callable, Optional
+
+import pytest
+
+TESTS_DIR = Path(__file__).resolve().parent
+REPO = TESTS_DIR.parents[1]
+TOOLS_DIR = REPO / "tools"
+GAITTOOL = TOOLS_DIR / "gaittool"
+#: Where the host preset builds gaitc; GAITC (set by ctest when the target exists) takes precedence.
+DEFAULT_GAITC = REPO / "build" / "host" / "host" / "gaitc" / "gaitc"
+#: Bound on one CLI run in a test, so a hang fails the test instead of stalling ctest.
+CLI_TIMEOUT_S = 60
+
+for path in (TOOLS_DIR, TESTS_DIR):
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+
+from gaittools import cm530  # noqa: E402  (needs the path above)
+
+#: 16 Cortex-M3 system vectors + 60 STM32F103 interrupt vectors.
+VECTOR_COUNT = 76
+DEFAULT_SP = cm530.SRAM_END  # the linker's _estack: the top of SRAM, the most common initial SP
+HANDLER_OFFSET = 0x200  # where the synthetic image "places" its handlers, past the vector table
+
+
+def make_app_image(size: int = 6000, *, initial_sp: int = DEFAULT_SP,
+                   reset_vector: Optional[int] = None, seed: int = 530) -> bytes:
+    """A SYNTHETIC CM-530 application image: a plausible vector table, then seeded random bytes.
+
+    It is not a program; it only has to look like one to the flasher's checks and be large and varied
+    enough that a lost, doubled or swapped byte in the transfer changes the comparison.
+    """
+    if reset_vector is None:
+        reset_vector = (cm530.APP_BASE + HANDLER_OFFSET) | cm530.THUMB_BIT
+    handler = (cm530.APP_BASE + HANDLER_OFFSET + cm530.VECTOR_BYTES) | cm530.THUMB_BIT
+    vectors = [initial_sp, reset_vector] + [handler] * (VECTOR_COUNT - 2)
+    table = struct.pack(f"<{VECTOR_COUNT}I", *vectors)
+    body = random.Random(seed).randbytes(max(0, size - len(table)))
+    return (table + body)[:max(size, len(table))]
+
+
+@pytest.fixture
+def app_image() -> bytes:
+    """A synthetic application image with a valid vector table (see ``make_app_image``)."""
+    return make_app_image()
+
+
+@pytest.fixture
+def gaitc() -> Path:
+    """The gaitc binary, or skip: tables are made by the real writer, never re-implemented here."""
+    path = Path(os.environ.get("GAITC") or DEFAULT_GAITC)
+    if not os.access(path, os.X_OK):
+        pytest.skip(f"gaitc not found at {path} (set GAITC or build the host preset): a real table "
+                    "needs the real writer, which these Python tests do not re-implement")
+    return path
+
+
+def run_gaittool(*args: str, cwd: Optional[Path] = None) -> subprocess.CompletedProcess[str]:
+    """Run tools/gaittool as a user would, capturing its output (and writing no bytecode)."""
+    env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1"}
+    return subprocess.run([str(GAITTOOL), *args], capture_output=True, text=True, cwd=cwd, env=env,
+                          timeout=CLI_TIMEOUT_S, check=False)
+
+
+@pytest.fixture
+def gaittool() -> Callable[..., subprocess.CompletedProcess[str]]:
+    """``gaittool(*args)`` runs the CLI in a subprocess."""
+    return run_gaittool

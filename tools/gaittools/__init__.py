@@ -1,0 +1,18 @@
+"""gaittools: the PC side of the Bioloid gait project.
+
+The package talks to the robot's CM-530 controller over a serial port. It is layered as esptool is
+(see ../shared/STYLE.md §3) so that each layer can be tested without the ones above it:
+
+1. the wire: ``bootloader.BootloaderLink`` (bytes and text tokens on a pyserial port) and, for the
+   servo bus, the real ``dynamixel_sdk`` package wrapped in ``dxl.Bus``;
+2. target constants: ``cm530`` (memory map, bootloader texts, baud rates, timeouts);
+3. typed command functions that take the connection first: ``bootloader.enter/load/go/flash``,
+   ``dxl.scan/read_status/sync_write_goal_positions``, ``table.read_table_info``;
+4. the command line: ``cli`` (``tools/gaittool``), the only place that turns ``GaitToolError`` and
+   pySerial errors into messages and exit codes.
+"""
+
+from .errors import GaitToolError
+
+__all__ = ["GaitToolError"]
+__version__ = "0.1.0"
