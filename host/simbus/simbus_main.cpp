@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <signal.h>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -13,6 +14,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gait/simbus/bus.hpp"
@@ -34,6 +36,10 @@ const char* const kUsage =
     "  --ids LIST    servo IDs, ranges and commas, e.g. 1-18 (default) or 1,2,7-18\n"
     "  --seconds N   exit after N seconds (may be fractional)\n"
     "  --log FILE    write one line per packet and per accepted Goal Position to FILE\n"
+    "  --voltage-dv N      present voltage of every servo, decivolts (e.g. 118 = 11.8 V)\n"
+    "  --temperature-c N   present temperature of every servo, degrees Celsius\n"
+    "  --error-bits ID=B   servo ID reports error bits B (e.g. 7=0x20, overload) in every status; repeatable\n"
+    "  --absent ID         servo ID is unplugged: it neither executes nor answers; repeatable\n"
     "  --help        show this text\n";
 
 volatile std::sig_atomic_t g_stop_requested = 0;
@@ -74,8 +80,26 @@ std::vector<std::uint8_t> parse_ids(const std::string& list) {
   return ids;
 }
 
+// An unsigned number in decimal or 0x-hex that must not exceed max; `what` names the option in errors.
+unsigned long parse_number(const std::string& text, unsigned long max, const std::string& what) {
+  std::size_t used = 0;
+  unsigned long value = 0;
+  try {
+    value = std::stoul(text, &used, 0);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || value > max) {
+    throw UsageError(what + ": '" + text + "' is not a number in 0.." + std::to_string(max));
+  }
+  return value;
+}
+
 struct Options {
   std::vector<std::uint8_t> ids;
+  std::optional<std::uint8_t> voltage_dv;
+  std::optional<std::uint8_t> temperature_c;
+  std::vector<std::pair<std::uint8_t, gait::simbus::Ax12Fault>> faults;
   std::optional<double> seconds;
   std::string log_path;
   bool show_help = false;
@@ -102,6 +126,20 @@ Options parse_options(int argc, char** argv) {
       options.seconds = seconds;
     } else if (arg == "--log") {
       options.log_path = value;
+    } else if (arg == "--voltage-dv") {
+      options.voltage_dv = static_cast<std::uint8_t>(parse_number(value, UINT8_MAX, arg));
+    } else if (arg == "--temperature-c") {
+      options.temperature_c = static_cast<std::uint8_t>(parse_number(value, UINT8_MAX, arg));
+    } else if (arg == "--error-bits") {
+      const std::size_t equals = value.find('=');
+      if (equals == std::string::npos) throw UsageError("--error-bits: expected ID=BITS, got '" + value + "'");
+      gait::simbus::Ax12Fault fault;
+      fault.error_bits = static_cast<std::uint8_t>(parse_number(value.substr(equals + 1), UINT8_MAX, arg));
+      options.faults.emplace_back(static_cast<std::uint8_t>(parse_id(value.substr(0, equals))), fault);
+    } else if (arg == "--absent") {
+      gait::simbus::Ax12Fault fault;
+      fault.absent = true;
+      options.faults.emplace_back(static_cast<std::uint8_t>(parse_id(value)), fault);
     } else {
       throw UsageError("unknown option: " + arg);
     }
@@ -121,6 +159,15 @@ int run(const Options& options) {
   }
 
   gait::simbus::Bus bus = options.ids.empty() ? gait::simbus::Bus() : gait::simbus::Bus(options.ids);
+  for (gait::simbus::Ax12& servo : bus.servos()) {
+    if (options.voltage_dv) servo.set_present_voltage_decivolts(*options.voltage_dv);
+    if (options.temperature_c) servo.set_present_temperature_celsius(*options.temperature_c);
+  }
+  for (const auto& [id, fault] : options.faults) {
+    gait::simbus::Ax12* servo = bus.servo(id);
+    if (servo == nullptr) throw UsageError("no servo with ID " + std::to_string(id) + " on this bus");
+    servo->set_fault(fault);
+  }
   gait::simbus::PseudoTerminal terminal;
   gait::simbus::PtyServer server(bus, terminal.master_fd(), log_file.is_open() ? &log_file : nullptr);
 

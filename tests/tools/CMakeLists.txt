@@ -1,5 +1,5 @@
 # The Python tools (tools/gaittools, tools/gaittool) under pytest: the flasher against the CM-530
-# bootloader emulator, the servo commands against a fake AX-12A bus and the project's simulated bus,
+# bootloader emulator, the servo commands against the project's simulated bus (gait-simbus),
 # table-info on gaitc's tables. -B and -p no:cacheprovider keep the run from writing bytecode or
 # .pytest_cache into the source tree.
 add_test(NAME tools_pytest

@@ -1,14 +1,16 @@
-"""Shared fixtures of the tools tests: import paths, a synthetic firmware image, gaitc, the CLI."""
+"""Shared fixtures of the tools tests: import paths, a synthetic firmware image, gaitc, the CLI, and the
+project's simulated Dynamixel bus (gait-simbus) on a pseudo-terminal."""
 
 from __future__ import annotations
 
 import os
 import random
+import select
 import struct
 import subprocess
 import sys
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Iterable, Mapping, Optional
 
 import pytest
 
@@ -76,3 +78,57 @@ def run_gaittool(*args: str, cwd: Optional[Path] = None) -> subprocess.Completed
 def gaittool() -> Callable[..., subprocess.CompletedProcess[str]]:
     """``gaittool(*args)`` runs the CLI in a subprocess."""
     return run_gaittool
+
+
+#: Bounds for starting and stopping gait-simbus on a loaded machine.
+SIMBUS_STARTUP_S = 10.0
+SIMBUS_SHUTDOWN_S = 5.0
+
+
+class SimulatedBus:
+    """The project's simulated AX-12A bus (host/simbus, program gait-simbus) on a pseudo-terminal.
+
+    The servo commands are tested against the same bus model the firmware tests use, not a second one
+    written for these tests. ``port`` is the terminal path a USB2Dynamixel would have.
+    """
+
+    def __init__(self, ids: Iterable[int] = range(1, 19), *, voltage_dv: Optional[int] = None,
+                 temperature_c: Optional[int] = None, error_bits: Mapping[int, int] = {},
+                 absent: Iterable[int] = ()) -> None:
+        program = os.environ.get("GAIT_SIMBUS")
+        if not program:
+            pytest.skip("GAIT_SIMBUS not set: ctest sets it to the gait-simbus program of the host build")
+        args = [program, "--ids", ",".join(str(i) for i in ids)]
+        if voltage_dv is not None:
+            args += ["--voltage-dv", str(voltage_dv)]
+        if temperature_c is not None:
+            args += ["--temperature-c", str(temperature_c)]
+        for dxl_id, bits in error_bits.items():
+            args += ["--error-bits", f"{dxl_id}={bits}"]
+        for dxl_id in absent:
+            args += ["--absent", str(dxl_id)]
+        self._args = args
+        self._process: Optional[subprocess.Popen[str]] = None
+        self.port = ""
+
+    def __enter__(self) -> "SimulatedBus":
+        self._process = subprocess.Popen(self._args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                         text=True)
+        assert self._process.stdout is not None
+        ready, _, _ = select.select([self._process.stdout], [], [], SIMBUS_STARTUP_S)
+        assert ready, f"gait-simbus printed no terminal path within {SIMBUS_STARTUP_S} s"
+        self.port = self._process.stdout.readline().strip()
+        assert self.port, f"gait-simbus failed: {self._process.stderr.read() if self._process.stderr else ''}"
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        assert self._process is not None
+        self._process.terminate()
+        try:
+            self._process.wait(timeout=SIMBUS_SHUTDOWN_S)
+        except subprocess.TimeoutExpired:
+            self._process.kill()
+            self._process.wait()
+        for stream in (self._process.stdout, self._process.stderr):
+            if stream:
+                stream.close()

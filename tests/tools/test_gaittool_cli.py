@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import select
 import subprocess
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
 import pytest
 from bootloader_emulator import BootloaderEmulator
-from conftest import make_app_image
-from fake_ax_bus import FakeAxBus
+from conftest import SimulatedBus, make_app_image
 
 from gaittools import cm530
 
@@ -21,7 +18,7 @@ SUBCOMMANDS = ["flash", "table-info", "scan", "monitor"]
 #: --wait for a board that will not answer: short, so the test is quick.
 SHORT_WAIT = "0.3"
 SERVO_IDS = [1, 2, 9]
-#: The fake bus is a Python thread; give its replies time when the machine is busy (ctest -j).
+#: gait-simbus answers in real time on a pseudo-terminal; give its replies slack under ctest -j.
 REPLY_MARGIN = ["--reply-margin-ms", "200"]
 #: Enough for the emulator thread to notice GO after the CLI has written it and exited.
 GO_WAIT_S = 2.0
@@ -126,7 +123,7 @@ def test_flash_checksum_mismatch_exits_2(app_bin: Path, gaittool: Run) -> None:
 
 def test_scan_lists_the_servos_that_answer(gaittool: Run) -> None:
     """scan pings the IDs through the real dynamixel-sdk and lists present and missing ones."""
-    with FakeAxBus(SERVO_IDS) as bus:
+    with SimulatedBus(SERVO_IDS) as bus:
         done = gaittool("scan", "--port", bus.port, "--ids", "1-5", *REPLY_MARGIN)
     assert done.returncode == 0, done.stderr
     for dxl_id in SERVO_IDS[:2]:
@@ -137,72 +134,43 @@ def test_scan_lists_the_servos_that_answer(gaittool: Run) -> None:
 
 def test_scan_without_servos_exits_2(gaittool: Run) -> None:
     """An empty bus is an error naming the port and what to check (power, cable, baud)."""
-    with FakeAxBus([]) as bus:
+    with SimulatedBus([1], absent=[1]) as bus:
         line = _one_error_line(gaittool("scan", "--port", bus.port, "--ids", "1-3"))
     assert f"{bus.port}: no servo answered" in line and "--baud" in line
 
 
 def test_monitor_prints_position_voltage_temperature(gaittool: Run) -> None:
     """monitor prints one row per servo per reading, with present position, voltage and temperature."""
-    with FakeAxBus(SERVO_IDS, voltage_decivolts=118, temperature_c=41) as bus:
+    with SimulatedBus(SERVO_IDS, voltage_dv=118, temperature_c=41) as bus:
         done = gaittool("monitor", "--port", bus.port, "--ids", "1,9", "--count", "2",
                         "--interval", "0.05", *REPLY_MARGIN)
     assert done.returncode == 0, done.stderr
     rows = [line.split() for line in done.stdout.splitlines()[1:]]
     assert len(rows) == 4
-    # The fake reports 512 + id as the present position.
-    assert ["9", "521", "11.8", "41", "ok"] == rows[1][1:]
+    # A fresh simulated servo rests at the centre, 512.
+    assert ["9", "512", "11.8", "41", "ok"] == rows[1][1:]
 
 
 def test_monitor_reports_a_silent_servo_and_goes_on(gaittool: Run) -> None:
     """A servo that stops answering shows as 'no reply' while the others keep being monitored."""
-    with FakeAxBus([1]) as bus:
+    with SimulatedBus([1, 2], absent=[2]) as bus:
         done = gaittool("monitor", "--port", bus.port, "--ids", "1,2", "--count", "1", *REPLY_MARGIN)
     assert done.returncode == 0, done.stderr
     assert "no reply" in done.stdout.splitlines()[2] and "ok" in done.stdout.splitlines()[1]
 
 
-# --- against the project's simulated bus (host/simbus), when ctest provides it ------------------------
-
-#: Bounds for starting and stopping gait-simbus on a loaded machine.
-SIMBUS_STARTUP_S = 10.0
-SIMBUS_SHUTDOWN_S = 5.0
-
-
-@pytest.fixture
-def simbus_port() -> Iterator[str]:
-    """A running gait-simbus (GAIT_SIMBUS, set by ctest when the target exists); yields its pty path."""
-    program = os.environ.get("GAIT_SIMBUS")
-    if not program:
-        pytest.skip("GAIT_SIMBUS not set (ctest sets it when the gait-simbus target is built); "
-                    "the fake bus above covers the same commands")
-    process = subprocess.Popen([program], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    try:
-        ready, _, _ = select.select([process.stdout], [], [], SIMBUS_STARTUP_S)
-        assert ready, f"gait-simbus printed no terminal path within {SIMBUS_STARTUP_S} s"
-        assert process.stdout is not None
-        yield process.stdout.readline().strip()
-    finally:
-        process.terminate()
-        try:
-            process.wait(timeout=SIMBUS_SHUTDOWN_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-        if process.stdout:
-            process.stdout.close()
-
-
-def test_scan_finds_all_18_servos_of_the_simulated_robot(simbus_port: str, gaittool: Run) -> None:
+def test_scan_finds_all_18_servos_of_the_simulated_robot(gaittool: Run) -> None:
     """On the project's simulated bus, scan finds the Bioloid's 18 AX-12As, IDs 1..18."""
-    done = gaittool("scan", "--port", simbus_port, *REPLY_MARGIN)
+    with SimulatedBus() as bus:
+        done = gaittool("scan", "--port", bus.port, *REPLY_MARGIN)
     assert done.returncode == 0, done.stderr
     assert "18 of 18 servos answered" in done.stdout
 
 
-def test_monitor_reads_the_simulated_robot(simbus_port: str, gaittool: Run) -> None:
+def test_monitor_reads_the_simulated_robot(gaittool: Run) -> None:
     """On the simulated bus, monitor reads a position in 0..1023 and a plausible voltage per servo."""
-    done = gaittool("monitor", "--port", simbus_port, "--ids", "7-8", "--count", "1", *REPLY_MARGIN)
+    with SimulatedBus() as bus:
+        done = gaittool("monitor", "--port", bus.port, "--ids", "7-8", "--count", "1", *REPLY_MARGIN)
     assert done.returncode == 0, done.stderr
     rows = [line.split() for line in done.stdout.splitlines()[1:]]
     assert [row[1] for row in rows] == ["7", "8"]
