@@ -6,6 +6,7 @@ set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
 set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
 set(CMAKE_OBJCOPY arm-none-eabi-objcopy CACHE FILEPATH "objcopy for .bin and .hex")
 set(CMAKE_SIZE arm-none-eabi-size CACHE FILEPATH "size for the flash and RAM report")
+set(CMAKE_NM arm-none-eabi-nm CACHE FILEPATH "nm for the no-heap, no-float check of the firmware image")
 # Compiler checks link a test program; without a linker script that needs a static library target.
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(GAIT_CPU_FLAGS "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft")

@@ -1,0 +1,50 @@
+/* The controller's control table, as the PC sees it through the controller protocol (controller.h).
+ * Layout and meaning are documented in firmware/CONTROL_TABLE.md; multi-byte fields are little-endian,
+ * as in a Dynamixel servo's table. */
+#ifndef GAIT_FIRMWARE_CONTROL_TABLE_H
+#define GAIT_FIRMWARE_CONTROL_TABLE_H
+
+/* The project's own identity (not a ROBOTIS model number): 0x0530 reads as "530" in hex. */
+#define CT_MODEL_NUMBER 0x0530u
+#define CT_FIRMWARE_VERSION 1u
+/* ROBOTIS controllers answer at ID 200 (CM-730: "Dynamixel ID 200"); so does this one. */
+#define CT_CONTROLLER_ID 200u
+
+enum ct_address {
+  CT_MODEL = 0,             /* u16 R  CT_MODEL_NUMBER */
+  CT_VERSION = 2,           /* u8  R  CT_FIRMWARE_VERSION */
+  CT_ID = 3,                /* u8  R  CT_CONTROLLER_ID */
+  CT_STATE = 4,             /* u8  R  app_state_t */
+  CT_COMMAND = 5,           /* u8  RW write a ct_command; reads 0 */
+  CT_FAULTS = 6,            /* u16 R  APP_FAULT_* bits */
+  CT_BOARD_STATUS = 8,      /* u16 R  BOARD_STATUS_* bits */
+  CT_TABLE_STATUS = 10,     /* u8  R  gt_status_t of the table in flash */
+  CT_JOINT_COUNT = 11,      /* u8  R  joints of that table, 0 without one */
+  CT_TICK_US = 12,          /* u16 R  control tick period */
+  CT_TABLE_CRC = 14,        /* u32 R  CRC-32 of the active table, 0 without one */
+  CT_TICKS = 18,            /* u32 R  control ticks since boot */
+  CT_MISSED_TICKS = 22,     /* u32 R  ticks the loop overran */
+  CT_FRAMES = 26,           /* u32 R  SYNC_WRITE frames sent */
+  CT_TICK_CYCLES_LAST = 30, /* u32 R  CPU cycles of the last tick's core work */
+  CT_TICK_CYCLES_MAX = 34,  /* u32 R  the most since boot */
+  CT_GYRO_X_RAW = 38,       /* u16 R  12-bit sample of port 3, CT_NO_SAMPLE without one */
+  CT_GYRO_Y_RAW = 40,       /* u16 R  port 4 */
+  CT_BATTERY_RAW = 42,      /* u16 R  VDD_VOLT on PC3 */
+  CT_PC_PACKETS = 44,       /* u32 R  controller-protocol packets addressed to this controller */
+  CT_PC_BAD = 48,           /* u32 R  packets with a bad checksum or length on the PC link */
+  CT_GYRO_STATUS = 52,      /* u8  R  gyro_status_t of the boot calibration */
+  CT_RESERVED_53 = 53,      /* u8  R  0 */
+  CT_GYRO_X_CENTRE = 54,    /* u16 R  measured rest output of port 3, 12-bit; 0 unless GYRO_OK */
+  CT_GYRO_Y_CENTRE = 56,    /* u16 R  port 4 */
+  CT_BYTES = 58,
+};
+
+#define CT_NO_SAMPLE 0xFFFFu
+
+enum ct_command {
+  CT_COMMAND_NONE = 0,
+  CT_COMMAND_WALK = 1, /* READY -> WALK, as the START button */
+  CT_COMMAND_STOP = 2, /* WALK -> READY */
+};
+
+#endif

@@ -1,0 +1,19 @@
+/* Entry point of the CM-530 firmware (the POSIX board has its own main with a command line). */
+#include "fw.h"
+
+/* The robot walks on START or on a WALK command over the PC link. A build for a test rig may make it
+ * walk right after boot instead (CMake option GAIT_FW_AUTOSTART). */
+#ifndef GAIT_FW_AUTOSTART
+#define GAIT_FW_AUTOSTART 0
+#endif
+
+/* Static, not on the stack: the app (player, interpolator cache, parser) is most of the RAM budget. */
+static app_t app;
+
+int main(void) {
+  const app_config_t config = {.autostart = GAIT_FW_AUTOSTART != 0, .gyro_samples = GYRO_SAMPLES_DEFAULT};
+  fw_run(&app, &config);
+  /* Not reached on the CM-530: its tick never ends the run. */
+  for (;;) {
+  }
+}

@@ -1,0 +1,61 @@
+#include "player.h"
+
+#include <string.h>
+
+#include "gait/static_assert.h"
+
+GAIT_STATIC_ASSERT(PLAYER_PACKET_BYTES_MAX <= DXL_PACKET_BYTES_MAX, "a frame for the widest table is one packet");
+GAIT_STATIC_ASSERT(AX_GOAL_POSITION + PLAYER_GOAL_BYTES == AX_MOVING_SPEED, "Goal Position is 2 bytes");
+/* The longest table (a full bank of one-joint keys, 1 s apart) lasts about 2048 s; twice that still
+ * fits 32 bits, so play time + a reduced advance never wraps and needs no 64-bit arithmetic. */
+GAIT_STATIC_ASSERT(2u * (uint64_t)(GT_TABLE_BYTES_MAX / GT_KEY_BYTES(1)) * GT_SEGMENT_US_MAX <= UINT32_MAX,
+                   "play time arithmetic fits 32 bits");
+
+gt_status_t player_open(player_t *player, const uint8_t *image, size_t image_bytes) {
+  memset(player, 0, sizeof *player);
+  gt_status_t status = image == NULL ? GT_ERR_TRUNCATED : gt_table_open(&player->table, image, image_bytes);
+  player_rewind(player);
+  return status;
+}
+
+bool player_has_table(const player_t *player) { return player->table.image != NULL; }
+
+void player_rewind(player_t *player) {
+  player->play_us = 0;
+  gt_interp_init(&player->interp);
+}
+
+size_t player_frame(player_t *player) {
+  const gt_table_t *table = &player->table;
+  if (!player_has_table(player)) return 0;
+  gt_interp_sample(&player->interp, table, player->play_us, player->pos_q);
+  for (uint8_t j = 0; j < table->joint_count; ++j) {
+    uint16_t goal = gt_goal_position(player->pos_q[j]);
+    player->goal[j * PLAYER_GOAL_BYTES] = dxl_lo(goal);
+    player->goal[j * PLAYER_GOAL_BYTES + 1u] = dxl_hi(goal);
+  }
+  return dxl_encode_sync_write(player->packet, sizeof player->packet, AX_GOAL_POSITION, PLAYER_GOAL_BYTES,
+                               table->dxl_id, player->goal, table->joint_count);
+}
+
+void player_advance(player_t *player, uint32_t us) {
+  uint32_t duration = player->table.duration_us;
+  if (!player_has_table(player)) return;
+  if (player->table.flags & GT_FLAG_LOOP) {
+    /* Both terms are below the duration, so the sum cannot wrap; one UDIV per tick on the Cortex-M3. */
+    if (us >= duration) us %= duration;
+    player->play_us = (player->play_us + us) % duration;
+  } else {
+    uint32_t left = duration - player->play_us;
+    player->play_us = us < left ? player->play_us + us : duration;
+  }
+}
+
+bool player_at_end(const player_t *player) {
+  return player_has_table(player) && !(player->table.flags & GT_FLAG_LOOP) &&
+         player->play_us >= player->table.duration_us;
+}
+
+uint32_t player_time_us(const player_t *player) { return player->play_us; }
+
+uint16_t player_tick_us(const player_t *player) { return player->table.tick_us; }

@@ -1,0 +1,57 @@
+/* Table player: plays a gait table and turns the positions at each tick into one SYNC_WRITE of Goal
+ * Position for every joint of the table, addressed to the Dynamixel IDs in the table header.
+ *
+ * Pure computation on a table image: it never calls the board, so the app and the tests share it. The
+ * positions come from the shared integer interpolator (gt_interp_sample), so the robot plays exactly
+ * what the host checked. Nothing here allocates; a frame costs one interpolation and one packet build. */
+#ifndef GAIT_FIRMWARE_PLAYER_H
+#define GAIT_FIRMWARE_PLAYER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gait/dxl.h"
+#include "gait/table.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define PLAYER_GOAL_BYTES 2u /* Goal Position is one 16-bit register pair (AX_GOAL_POSITION) */
+/* SYNC_WRITE parameters: start address, data length, then an ID and its data per joint. */
+#define PLAYER_SYNC_HEADER_BYTES 2u
+#define PLAYER_PACKET_BYTES_MAX \
+  (DXL_OVERHEAD_BYTES + PLAYER_SYNC_HEADER_BYTES + GT_MAX_JOINTS * (1u + PLAYER_GOAL_BYTES))
+
+typedef struct {
+  gt_table_t table;   /* zeroed while no valid table is open */
+  gt_interp_t interp; /* segment cache of the interpolator */
+  uint32_t play_us;   /* time into the table of the next frame, always < duration for a looping table */
+  int32_t pos_q[GT_MAX_JOINTS];
+  uint8_t goal[GT_MAX_JOINTS * PLAYER_GOAL_BYTES];
+  uint8_t packet[PLAYER_PACKET_BYTES_MAX];
+} player_t;
+
+/* Validates image with gt_table_open and rewinds. On failure the player holds no table, every frame
+ * is empty, and the status says why. The image is not copied and must outlive the player. */
+gt_status_t player_open(player_t *player, const uint8_t *image, size_t image_bytes);
+/* True once a valid table is open. */
+bool player_has_table(const player_t *player);
+/* Makes the next frame the table's first key. */
+void player_rewind(player_t *player);
+/* Builds the SYNC_WRITE of the goal positions at the current play time into player->packet and
+ * returns its length; 0 if no table is open. The play time does not move. */
+size_t player_frame(player_t *player);
+/* Moves the play time on by us: a looping table wraps, any other stops at its last key. */
+void player_advance(player_t *player, uint32_t us);
+/* True when a non-looping table has reached its last key (a looping one never ends). */
+bool player_at_end(const player_t *player);
+/* The current play time and the table's control tick, for status reports. */
+uint32_t player_time_us(const player_t *player);
+uint16_t player_tick_us(const player_t *player);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
