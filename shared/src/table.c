@@ -12,6 +12,8 @@ GAIT_STATIC_ASSERT(GT_HEADER_BYTES + 2u * GT_KEY_BYTES(GT_MAX_JOINTS) <= GT_TABL
                    "a bank holds at least two keys of the widest table");
 /* The tangent scale (segment length in seconds, Q12) must fit 32 bits before the divide. */
 GAIT_STATIC_ASSERT(GT_SEGMENT_US_MAX <= (0xFFFFFFFFu >> 12), "segment length times 2^12 fits 32 bits");
+/* A velocity (|v| < 2^15) times the tangent scale (at most 2^12 + 1 for a 1 s segment) fits 31 bits. */
+GAIT_STATIC_ASSERT(GT_SEGMENT_US_MAX <= 1000000u, "tangent scale stays below 2^13");
 
 #define DXL_ID_MAX 253u
 #define MICROS_PER_SECOND 1000000u
@@ -200,19 +202,24 @@ const char *gt_status_text(gt_status_t status) {
 void gt_interp_init(gt_interp_t *interp) { memset(interp, 0, sizeof *interp); }
 
 /* Loads the Hermite coefficients of segment [key, key+1] in the form
- * p(s) = p0 + s (c1 + s (c2 + s c3)), s in [0, 1), with tangents m = v * segment length. */
+ * p(s) = p0 + s (c1 + s (c2 + s c3)), s in [0, 1), with tangents m = v * segment length.
+ * Both keys are walked with running pointers: this runs on the firmware tick that enters a segment. */
 static void load_segment(gt_interp_t *in, const gt_table_t *t, uint16_t key) {
-  uint32_t start_us = gt_key_time_us(t, key);
-  uint32_t length_us = gt_key_time_us(t, (uint16_t)(key + 1u)) - start_us;
+  const uint8_t *k0 = key_ptr(t, key);
+  const uint8_t *k1 = k0 + GT_KEY_BYTES(t->joint_count);
+  uint32_t start_us = rd_u32(k0);
+  uint32_t length_us = rd_u32(k1) - start_us;
   /* Segment length in seconds, Q12, rounded. */
-  uint32_t scale_q12 = ((length_us << TANGENT_SCALE_BITS) + MICROS_PER_SECOND / 2u) / MICROS_PER_SECOND;
+  int32_t scale_q12 = (int32_t)(((length_us << TANGENT_SCALE_BITS) + MICROS_PER_SECOND / 2u) / MICROS_PER_SECOND);
   const uint32_t tangent_shift = TANGENT_SCALE_BITS + GT_VEL_FRAC_BITS - GT_POS_FRAC_BITS;
-  for (uint8_t j = 0; j < t->joint_count; ++j) {
-    int32_t p0 = gt_key_position_q(t, key, j);
-    int32_t p1 = gt_key_position_q(t, (uint16_t)(key + 1u), j);
-    int32_t m0 = (int32_t)(((int64_t)gt_key_velocity_q(t, key, j) * (int64_t)scale_q12) >> tangent_shift);
-    int32_t m1 =
-        (int32_t)(((int64_t)gt_key_velocity_q(t, (uint16_t)(key + 1u), j) * (int64_t)scale_q12) >> tangent_shift);
+  const uint8_t *s0 = k0 + GT_KEY_TIME_BYTES;
+  const uint8_t *s1 = k1 + GT_KEY_TIME_BYTES;
+  for (uint8_t j = 0; j < t->joint_count; ++j, s0 += GT_JOINT_SAMPLE_BYTES, s1 += GT_JOINT_SAMPLE_BYTES) {
+    int32_t p0 = (int16_t)rd_u16(s0);
+    int32_t p1 = (int16_t)rd_u16(s1);
+    /* |v| < 2^15 and scale < 2^13 (segments up to 1 s), so the product fits 32 bits. */
+    int32_t m0 = ((int32_t)(int16_t)rd_u16(s0 + 2) * scale_q12) >> tangent_shift;
+    int32_t m1 = ((int32_t)(int16_t)rd_u16(s1 + 2) * scale_q12) >> tangent_shift;
     int32_t d = p1 - p0;
     in->p0[j] = p0;
     in->c1[j] = m0;
