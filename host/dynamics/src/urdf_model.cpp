@@ -1,0 +1,144 @@
+// buildModelFromUrdf: urdfdom's parse tree -> ModelTpl<double>. The only place that knows about URDF.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "gait/dynamics/model.hpp"
+
+namespace gait::dynamics {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& problem) {
+  throw ModelError(path + ": " + problem);
+}
+
+Vector3<double> toVector(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
+
+SE3 toSE3(const urdf::Pose& pose) {
+  const Eigen::Quaterniond rotation(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  return SE3(rotation.normalized().toRotationMatrix(), toVector(pose.position));
+}
+
+bool finite(const SE3& m) { return m.rotation.allFinite() && m.translation.allFinite(); }
+
+// The link's inertia in the link frame; a link without <inertial> is massless (a pure frame).
+Inertia linkInertia(const std::string& path, const urdf::Link& link) {
+  Inertia inertia;
+  if (!link.inertial) return inertia;
+  const urdf::Inertial& in = *link.inertial;
+  Matrix3<double> about_com;
+  about_com << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  const SE3 origin = toSE3(in.origin);
+  if (!std::isfinite(in.mass) || !about_com.allFinite() || !finite(origin))
+    fail(path, "link '" + link.name + "' has a non-finite inertial value");
+  if (in.mass < 0.0) fail(path, "link '" + link.name + "' has a negative mass");
+  inertia.mass_kg = in.mass;
+  inertia.com_m = origin.translation;
+  inertia.inertia_com_kg_m2 = origin.rotation * about_com * origin.rotation.transpose();
+  return inertia;
+}
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const std::string& path, const urdf::ModelInterface& urdf, Model& model)
+      : path_(path), urdf_(urdf), model_(model) {}
+
+  // Adds the link (placed in `body` by `body_M_link`) as a frame, merges its inertia, then walks its children.
+  void addLink(const urdf::Link& link, int body, const SE3& body_M_link) {
+    model_.frames.push_back({link.name, body, body_M_link});
+    model_.bodies[body].inertia = model_.bodies[body].inertia + linkInertia(path_, link).transformed(body_M_link);
+    std::vector<urdf::JointSharedPtr> joints(link.child_joints.begin(), link.child_joints.end());
+    // Sorted by name so the coordinate order does not depend on urdfdom's container order.
+    std::sort(joints.begin(), joints.end(), [](const auto& a, const auto& b) { return a->name < b->name; });
+    for (const auto& joint : joints) addJoint(*joint, link, body, body_M_link);
+  }
+
+ private:
+  void addJoint(const urdf::Joint& joint, const urdf::Link& parent_link, int body, const SE3& body_M_parent_link) {
+    const urdf::LinkConstSharedPtr child = findLink(joint.child_link_name);
+    const SE3 body_M_joint = body_M_parent_link * toSE3(joint.parent_to_joint_origin_transform);
+    if (!finite(body_M_joint)) fail(path_, "joint '" + joint.name + "' has a non-finite origin");
+    switch (joint.type) {
+      case urdf::Joint::FIXED:
+        addLink(*child, body, body_M_joint);
+        return;
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS: {
+        const Vector3<double> axis = toVector(joint.axis);
+        if (!axis.allFinite() || axis.norm() == 0.0) fail(path_, "joint '" + joint.name + "' has no usable axis");
+        BodyTpl<double> b;
+        b.joint_name = joint.name;
+        b.link_name = child->name;
+        b.parent = body;
+        b.type = JointType::kRevolute;
+        b.joint_placement = body_M_joint;
+        b.placement_is_translation = body_M_joint.rotation == Matrix3<double>::Identity();
+        b.axis = axis.normalized();
+        b.idx_q = model_.nq++;
+        b.idx_v = model_.nv++;
+        b.nv = 1;
+        if (joint.limits) {
+          b.lower_rad = joint.limits->lower;
+          b.upper_rad = joint.limits->upper;
+          b.effort_nm = joint.limits->effort;
+          b.velocity_rad_s = joint.limits->velocity;
+        }
+        model_.bodies.push_back(b);
+        addLink(*child, static_cast<int>(model_.bodies.size()) - 1, SE3());
+        return;
+      }
+      default:
+        fail(path_, "joint '" + joint.name + "' (child of '" + parent_link.name +
+                        "') is not revolute, continuous or fixed; only those are supported");
+    }
+  }
+
+  urdf::LinkConstSharedPtr findLink(const std::string& name) const {
+    urdf::LinkConstSharedPtr link = urdf_.getLink(name);
+    if (!link) fail(path_, "link '" + name + "' is named by a joint but not defined");
+    return link;
+  }
+
+  const std::string& path_;
+  const urdf::ModelInterface& urdf_;
+  Model& model_;
+};
+
+}  // namespace
+
+Model buildModelFromUrdf(const std::string& urdf_path) {
+  std::ifstream file(urdf_path);
+  if (!file) fail(urdf_path, "cannot open the file");
+  // urdfdom reports parse errors on stderr through console_bridge; we report them as one line instead.
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(urdf_path);
+  if (!urdf) fail(urdf_path, "not a valid URDF (urdfdom could not parse it)");
+  const urdf::LinkConstSharedPtr root = urdf->getRoot();
+  if (!root) fail(urdf_path, "the URDF has no root link");
+
+  Model model;
+  model.source = urdf_path;
+  BodyTpl<double> base;
+  base.joint_name = "root_joint";
+  base.link_name = root->name;
+  base.type = JointType::kFreeFlyer;
+  base.idx_q = 0;
+  base.idx_v = 0;
+  base.nv = 6;
+  model.bodies.push_back(base);
+  model.nq = 7;
+  model.nv = 6;
+
+  TreeBuilder builder(urdf_path, *urdf, model);
+  builder.addLink(*root, 0, SE3());
+  if (model.totalMass() <= 0.0) fail(urdf_path, "the robot has no mass");
+  return model;
+}
+
+}  // namespace gait::dynamics

@@ -1,0 +1,429 @@
+// gait_dynamics on its own terms: second routes to the same quantities, physical checks of the contact
+// dynamics, exact derivatives against finite differences, no heap allocation, and bad-input errors.
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Core>  // must precede unsupported/Eigen/AutoDiff
+#include <gtest/gtest.h>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "gait/dynamics/center_of_mass.hpp"
+#include "gait/dynamics/contact.hpp"
+#include "gait/dynamics/crba.hpp"
+#include "gait/dynamics/rnea.hpp"
+
+// ---- heap-allocation counter: every operator new in this binary is counted while counting is on.
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// noinline: inlined into call sites, GCC would flag free() of a new'd pointer (-Wmismatched-new-delete).
+__attribute__((noinline)) void* operator new(std::size_t size) {
+  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace gd = gait::dynamics;
+using Eigen::VectorXd;
+
+namespace {
+
+constexpr double kGravity_m_s2 = 9.81;
+constexpr double kExactTol = 1e-9;      // identities that hold to round-off (relative)
+constexpr double kPositionTol_m = 1e-9;  // ZMP vs COM projection
+constexpr double kFdStep = 1e-6;        // central finite-difference step (rad)
+constexpr double kFdTol = 1e-6;         // relative agreement of AD and central differences
+constexpr double kRateSpread = 2.0;     // random joint rates (rad/s) and base twist
+constexpr double kAccelSpread = 10.0;   // random joint accelerations (rad/s^2)
+constexpr unsigned kSeed = 12345;
+constexpr int kRandomStates = 10;
+// A symmetric crouch keeps both feet flat and fixed: hip -t, knee 2t, ankle -t on both legs.
+constexpr double kCrouch_rad = 0.3, kCrouchRate_rad_s = 0.5, kCrouchAccel_rad_s2 = -1.0;
+
+std::string urdfPath() { return GAIT_BIOLOID_URDF; }
+
+class Dynamics : public ::testing::Test {
+ protected:
+  Dynamics() : biped_(gd::loadBioloid(urdfPath())), rng_(kSeed) {}
+
+  const gd::Model& model() const { return biped_.model; }
+  int nj() const { return biped_.nj(); }
+  int joint(const std::string& name) const { return model().bodies[model().bodyIndex(name)].idx_v - 6; }
+
+  VectorXd randomJoints() {
+    VectorXd q(nj());
+    for (int k = 0; k < nj(); ++k) {
+      const gd::BodyTpl<double>& b = model().bodies[k + 1];
+      q[k] = std::uniform_real_distribution<double>(b.lower_rad, b.upper_rad)(rng_);
+    }
+    return q;
+  }
+  VectorXd randomVector(int n, double spread) {
+    std::normal_distribution<double> normal(0.0, spread);
+    VectorXd x(n);
+    for (int k = 0; k < n; ++k) x[k] = normal(rng_);
+    return x;
+  }
+  VectorXd randomConfiguration() {
+    VectorXd q = gd::neutralConfiguration(model());
+    q.head<3>() = randomVector(3, 0.1);
+    Eigen::Vector4d quat = randomVector(4, 1.0);
+    q.segment<4>(3) = quat.normalized();
+    q.tail(nj()) = randomJoints();
+    return q;
+  }
+  // Both legs crouched by t: hip pitch -t, knee 2t, ankle pitch -t (feet stay flat and fixed).
+  void crouch(VectorXd& x, double t) const {
+    for (const char* side : {"r_", "l_"}) {
+      x[joint(std::string(side) + "hip_swing_joint")] = -t;
+      x[joint(std::string(side) + "knee_joint")] = 2 * t;
+      x[joint(std::string(side) + "ankle_swing_joint")] = -t;
+    }
+  }
+  gd::SE3 soleAtOrigin() const { return gd::SE3(); }
+
+  gd::Biped biped_;
+  std::mt19937 rng_;
+};
+
+// Protects RNEA against CRBA (a second route): rnea(q, v, a) == A(q) a + rnea(q, v, 0).
+TEST_F(Dynamics, RneaEqualsMassMatrixTimesAccelerationPlusBias) {
+  gd::Data data(model());
+  for (int i = 0; i < kRandomStates; ++i) {
+    const VectorXd q = randomConfiguration();
+    const VectorXd v = randomVector(model().nv, kRateSpread), a = randomVector(model().nv, kAccelSpread);
+    const VectorXd zero_a = VectorXd::Zero(model().nv);
+    const VectorXd bias = gd::rnea(model(), data, q, v, zero_a);
+    const Eigen::MatrixXd A = gd::crba(model(), data, q);
+    const VectorXd tau = gd::rnea(model(), data, q, v, a);
+    EXPECT_LE((tau - (A * a + bias)).norm(), kExactTol * tau.norm());
+  }
+}
+
+// Protects the mass matrix's physics: symmetric and positive definite at any configuration.
+TEST_F(Dynamics, MassMatrixIsSymmetricPositiveDefinite) {
+  gd::Data data(model());
+  for (int i = 0; i < kRandomStates; ++i) {
+    const Eigen::MatrixXd A = gd::crba(model(), data, randomConfiguration());
+    EXPECT_LE((A - A.transpose()).norm(), kExactTol * A.norm());
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(A).info(), Eigen::Success);
+  }
+}
+
+// Protects the acceptance check: standing still in double support, the feet carry m g and the
+// ZMP is the ground projection of the centre of mass.
+TEST_F(Dynamics, StandingInDoubleSupportCarriesWeightWithZmpUnderCom) {
+  gd::ContactData cd(model());
+  const VectorXd zero = VectorXd::Zero(nj());
+  const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, soleAtOrigin(), zero, zero, zero);
+  const double weight_n = model().totalMass() * kGravity_m_s2;
+  EXPECT_NEAR(s.right.normal_force_n + s.left.normal_force_n, weight_n, kExactTol * weight_n);
+  EXPECT_TRUE(s.right.in_contact && s.left.in_contact);
+  EXPECT_GT(s.right.normal_force_n, 0.0);
+  EXPECT_GT(s.left.normal_force_n, 0.0);
+  gd::Data data(model());
+  VectorXd q = gd::neutralConfiguration(model());
+  q.head<3>() = s.base_pose.translation;
+  q.segment<4>(3) = Eigen::Quaterniond(s.base_pose.rotation).coeffs();
+  const Eigen::Vector3d com = gd::centerOfMass(model(), data, q);
+  EXPECT_NEAR(s.zmp_world_m.x(), com.x(), kPositionTol_m);
+  EXPECT_NEAR(s.zmp_world_m.y(), com.y(), kPositionTol_m);
+  EXPECT_NEAR((s.right.wrench_world + s.left.wrench_world).head<2>().norm(), 0.0, kExactTol * weight_n);
+}
+
+// Protects single support statics: in any still pose on one foot, that foot carries m g under the COM.
+TEST_F(Dynamics, StillOnOneFootCarriesWeightWithZmpUnderCom) {
+  gd::ContactData cd(model());
+  gd::Data data(model());
+  const VectorXd zero = VectorXd::Zero(nj());
+  const double weight_n = model().totalMass() * kGravity_m_s2;
+  for (gd::Support support : {gd::Support::kRight, gd::Support::kLeft}) {
+    const VectorXd q_b = randomJoints();
+    const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, support, soleAtOrigin(), q_b, zero, zero);
+    const gd::FootContactTpl<double>& stance = support == gd::Support::kRight ? s.right : s.left;
+    EXPECT_NEAR(stance.normal_force_n, weight_n, kExactTol * weight_n);
+    EXPECT_NEAR(stance.friction_ratio, 0.0, kExactTol);
+    VectorXd q(model().nq);
+    q << s.base_pose.translation, Eigen::Quaterniond(s.base_pose.rotation).coeffs(), q_b;
+    const Eigen::Vector3d com = gd::centerOfMass(model(), data, q);
+    EXPECT_NEAR(s.zmp_world_m.x(), com.x(), kPositionTol_m);
+    EXPECT_NEAR(s.zmp_world_m.y(), com.y(), kPositionTol_m);
+  }
+}
+
+// Protects eq (11): the torques equal M^T (A q_a + H) with M = [-J_ru^-1 J_rb; I], the paper's own form.
+TEST_F(Dynamics, SingleSupportTorquesEqualPapersProjectedForm) {
+  gd::ContactData cd(model());
+  gd::Data data(model());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model().nv);
+  for (int i = 0; i < kRandomStates; ++i) {
+    const VectorXd q_b = randomJoints(), qd_b = randomVector(nj(), kRateSpread), qdd_b = randomVector(nj(), kAccelSpread);
+    const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, soleAtOrigin(), q_b, qd_b, qdd_b);
+    VectorXd q(model().nq), v(model().nv), a(model().nv);
+    q << s.base_pose.translation, Eigen::Quaterniond(s.base_pose.rotation).coeffs(), q_b;
+    v << s.base_velocity, qd_b;
+    a << s.base_acceleration, qdd_b;
+    gd::forwardKinematics(model(), data, q);
+    gd::frameJacobianWorldAligned(model(), data, biped_.right_sole, J);
+    Eigen::MatrixXd projection(model().nv, nj());
+    projection.topRows(6) = -J.leftCols(6).partialPivLu().solve(J.rightCols(nj()));
+    projection.bottomRows(nj()).setIdentity();
+    const Eigen::MatrixXd A = gd::crba(model(), data, q);
+    const VectorXd zero_a = VectorXd::Zero(model().nv);
+    const VectorXd H = gd::rnea(model(), data, q, v, zero_a);
+    const VectorXd tau_paper = projection.transpose() * (A * a + H);
+    EXPECT_LE((s.tau_nm - tau_paper).norm(), kExactTol * tau_paper.norm());
+  }
+}
+
+// Protects the double-support split: torques and both wrenches balance eq (1) in all 24 rows, feet push.
+TEST_F(Dynamics, DoubleSupportCrouchBalancesTheFullDynamics) {
+  gd::ContactData cd(model());
+  gd::Data data(model());
+  VectorXd q_b = VectorXd::Zero(nj()), qd_b = VectorXd::Zero(nj()), qdd_b = VectorXd::Zero(nj());
+  crouch(q_b, kCrouch_rad);
+  crouch(qd_b, kCrouchRate_rad_s);
+  crouch(qdd_b, kCrouchAccel_rad_s2);
+  const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, soleAtOrigin(), q_b, qd_b, qdd_b);
+  EXPECT_GT(s.right.normal_force_n, 0.0);
+  EXPECT_GT(s.left.normal_force_n, 0.0);
+  VectorXd q(model().nq), v(model().nv), a(model().nv);
+  q << s.base_pose.translation, Eigen::Quaterniond(s.base_pose.rotation).coeffs(), q_b;
+  v << s.base_velocity, qd_b;
+  a << s.base_acceleration, qdd_b;
+  gd::forwardKinematics(model(), data, q);
+  VectorXd generalized = VectorXd::Zero(model().nv);
+  generalized.tail(nj()) = s.tau_nm;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model().nv);
+  for (const auto& [frame, foot] : {std::pair{biped_.right_sole, &s.right}, {biped_.left_sole, &s.left}}) {
+    gd::frameJacobianWorldAligned(model(), data, frame, J);
+    const Eigen::Vector3d p = gd::framePlacement(model(), data, frame).translation;
+    gd::Vector6<double> at_sole = foot->wrench_world;
+    at_sole.tail<3>() -= p.cross(at_sole.head<3>());  // moment about the sole origin
+    generalized += J.transpose() * at_sole;
+  }
+  const VectorXd tau_full = gd::rnea(model(), data, q, v, a);
+  EXPECT_LE((tau_full - generalized).norm(), kExactTol * tau_full.norm());
+}
+
+// Protects the contradiction check: a crouch on one leg only lifts the other foot off the ground.
+TEST_F(Dynamics, DoubleSupportRejectsAFootOffTheGround) {
+  gd::ContactData cd(model());
+  VectorXd q_b = VectorXd::Zero(nj());
+  q_b[joint("r_knee_joint")] = 2 * kCrouch_rad;
+  const VectorXd zero = VectorXd::Zero(nj());
+  try {
+    gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, soleAtOrigin(), q_b, zero, zero);
+    FAIL() << "a lifted foot was accepted in double support";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("left sole is not flat on the ground"), std::string::npos) << e.what();
+  }
+}
+
+// Protects the contradiction check: in double support a rate that moves one foot is rejected.
+TEST_F(Dynamics, DoubleSupportRejectsMovingFeet) {
+  gd::ContactData cd(model());
+  VectorXd qd_b = VectorXd::Zero(nj());
+  qd_b[joint("r_knee_joint")] = kCrouchRate_rad_s;
+  const VectorXd zero = VectorXd::Zero(nj());
+  EXPECT_THROW(gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, soleAtOrigin(), zero, qd_b, zero),
+               std::invalid_argument);
+}
+
+// Protects input validation: a non-finite joint value is reported with the joint's name.
+TEST_F(Dynamics, NonFiniteInputNamesTheJoint) {
+  gd::ContactData cd(model());
+  VectorXd q_b = VectorXd::Zero(nj());
+  q_b[joint("l_knee_joint")] = std::numeric_limits<double>::quiet_NaN();
+  const VectorXd zero = VectorXd::Zero(nj());
+  try {
+    gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, soleAtOrigin(), q_b, zero, zero);
+    FAIL() << "NaN accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "the angle of joint 'l_knee_joint' is not finite");
+  }
+}
+
+// Protects input validation: wrong vector sizes and a stance sole above the ground are rejected.
+TEST_F(Dynamics, WrongSizesAndAirborneStanceAreRejected) {
+  gd::ContactData cd(model());
+  const VectorXd zero = VectorXd::Zero(nj()), short_vector = VectorXd::Zero(nj() - 1);
+  EXPECT_THROW(gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, soleAtOrigin(), short_vector, zero, zero),
+               std::invalid_argument);
+  gd::SE3 lifted;
+  lifted.translation.z() = 0.05;
+  EXPECT_THROW(gd::contactInverseDynamics(biped_, cd, gd::Support::kLeft, lifted, zero, zero, zero), std::invalid_argument);
+  EXPECT_THROW(gd::parseSupport("both"), std::invalid_argument);
+  EXPECT_EQ(gd::parseSupport("double"), gd::Support::kDouble);
+}
+
+// ---- exact derivatives
+using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+
+VectorXd values(const gd::VectorX<AD>& x) {
+  VectorXd r(x.size());
+  for (int k = 0; k < x.size(); ++k) r[k] = x[k].value();
+  return r;
+}
+
+// Protects differentiability: AutoDiff derivatives of the Newton-Euler torques w.r.t. the joint angles
+// agree with central finite differences.
+TEST_F(Dynamics, RneaAutoDiffMatchesFiniteDifferences) {
+  const gd::ModelTpl<AD> model_ad = model().cast<AD>();
+  gd::DataTpl<AD> data_ad(model_ad);
+  gd::Data data(model());
+  const VectorXd q = randomConfiguration(), v = randomVector(model().nv, kRateSpread), a = randomVector(model().nv, kAccelSpread);
+  gd::VectorX<AD> q_ad = q.cast<AD>(), v_ad = v.cast<AD>(), a_ad = a.cast<AD>();
+  for (int k = 0; k < nj(); ++k) q_ad[7 + k].derivatives() = VectorXd::Unit(nj(), k);
+  for (int k = 0; k < 7; ++k) q_ad[k].derivatives() = VectorXd::Zero(nj());
+  for (int k = 0; k < model().nv; ++k) v_ad[k].derivatives() = a_ad[k].derivatives() = VectorXd::Zero(nj());
+  const gd::VectorX<AD> tau_ad = gd::rnea(model_ad, data_ad, q_ad, v_ad, a_ad);
+  Eigen::MatrixXd d_ad(model().nv, nj());
+  for (int r = 0; r < model().nv; ++r) d_ad.row(r) = tau_ad[r].derivatives().transpose();
+  Eigen::MatrixXd d_fd(model().nv, nj());
+  for (int k = 0; k < nj(); ++k) {
+    VectorXd qp = q, qm = q;
+    qp[7 + k] += kFdStep;
+    qm[7 + k] -= kFdStep;
+    const VectorXd tp = gd::rnea(model(), data, qp, v, a);
+    const VectorXd tm = gd::rnea(model(), data, qm, v, a);
+    d_fd.col(k) = (tp - tm) / (2 * kFdStep);
+  }
+  EXPECT_LE((d_ad - d_fd).norm(), kFdTol * d_fd.norm());
+  EXPECT_LE((values(tau_ad) - gd::rnea(model(), data, q, v, a)).norm(), kExactTol * values(tau_ad).norm());
+}
+
+// Protects differentiability of the constrained dynamics the optimiser uses: d(torques, wrench)/d q_b.
+TEST_F(Dynamics, SingleSupportAutoDiffMatchesFiniteDifferences) {
+  const gd::BipedTpl<AD> biped_ad = biped_.cast<AD>();
+  gd::ContactDataTpl<AD> cd_ad(biped_ad.model);
+  gd::ContactData cd(model());
+  const VectorXd q_b = randomJoints(), qd_b = randomVector(nj(), kRateSpread), qdd_b = randomVector(nj(), kAccelSpread);
+  gd::VectorX<AD> q_ad = q_b.cast<AD>(), qd_ad = qd_b.cast<AD>(), qdd_ad = qdd_b.cast<AD>();
+  for (int k = 0; k < nj(); ++k) {
+    q_ad[k].derivatives() = VectorXd::Unit(nj(), k);
+    qd_ad[k].derivatives() = qdd_ad[k].derivatives() = VectorXd::Zero(nj());
+  }
+  gd::SE3Tpl<AD> stance_ad = soleAtOrigin().cast<AD>();
+  for (int r = 0; r < 3; ++r) {
+    stance_ad.translation[r].derivatives() = VectorXd::Zero(nj());
+    for (int c = 0; c < 3; ++c) stance_ad.rotation(r, c).derivatives() = VectorXd::Zero(nj());
+  }
+  const gd::ContactSolutionTpl<AD>& s_ad =
+      gd::contactInverseDynamics(biped_ad, cd_ad, gd::Support::kRight, stance_ad, q_ad, qd_ad, qdd_ad);
+  const auto outputs = [](const gd::ContactSolution& s) {
+    VectorXd out(s.tau_nm.size() + 6);
+    out << s.tau_nm, s.right.wrench_world;
+    return out;
+  };
+  const int n_out = nj() + 6;
+  Eigen::MatrixXd d_ad(n_out, nj());
+  for (int r = 0; r < nj(); ++r) d_ad.row(r) = s_ad.tau_nm[r].derivatives().transpose();
+  for (int r = 0; r < 6; ++r) d_ad.row(nj() + r) = s_ad.right.wrench_world[r].derivatives().transpose();
+  Eigen::MatrixXd d_fd(n_out, nj());
+  for (int k = 0; k < nj(); ++k) {
+    VectorXd qp = q_b, qm = q_b;
+    qp[k] += kFdStep;
+    qm[k] -= kFdStep;
+    const VectorXd op = outputs(gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, soleAtOrigin(), qp, qd_b, qdd_b));
+    const VectorXd om = outputs(gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, soleAtOrigin(), qm, qd_b, qdd_b));
+    d_fd.col(k) = (op - om) / (2 * kFdStep);
+  }
+  EXPECT_LE((d_ad - d_fd).norm(), kFdTol * d_fd.norm());
+}
+
+// ---- hot path
+// Protects the Model/Data contract: with Data built up front, the algorithms the optimiser calls in its
+// inner loop never touch the heap.
+TEST_F(Dynamics, HotPathDoesNotAllocate) {
+  gd::Data data(model());
+  gd::ContactData cd(model());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model().nv);
+  const VectorXd q = randomConfiguration(), v = randomVector(model().nv, kRateSpread), a = randomVector(model().nv, kAccelSpread);
+  VectorXd q_b = VectorXd::Zero(nj()), qd_b = VectorXd::Zero(nj()), qdd_b = VectorXd::Zero(nj());
+  crouch(q_b, kCrouch_rad);
+  crouch(qd_b, kCrouchRate_rad_s);
+  crouch(qdd_b, kCrouchAccel_rad_s2);
+  const gd::SE3 stance = soleAtOrigin();
+  // The counter must see a deliberate allocation, or a zero below would prove nothing.
+  g_allocations = 0;
+  g_count_allocations = true;
+  ::operator delete(::operator new(sizeof(double)));  // a direct call, which the compiler may not elide
+  g_count_allocations = false;
+  ASSERT_EQ(g_allocations.load(), 1);
+  g_allocations = 0;
+  g_count_allocations = true;
+  gd::rnea(model(), data, q, v, a);
+  gd::crba(model(), data, q);
+  gd::centerOfMassJacobian(model(), data, q);
+  gd::forwardKinematics(model(), data, q, v, a);
+  gd::frameJacobianWorldAligned(model(), data, biped_.right_sole, J);
+  gd::frameClassicalAccelerationWorldAligned(model(), data, biped_.left_sole);
+  gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, stance, q_b, qd_b, qdd_b);
+  gd::contactInverseDynamics(biped_, cd, gd::Support::kLeft, stance, q_b, qd_b, qdd_b);
+  gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, stance, q_b, qd_b, qdd_b);
+  g_count_allocations = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+// ---- bad URDFs
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string loadError(const std::string& path) {
+  try {
+    gd::loadBioloid(path);
+  } catch (const gd::ModelError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Protects the bad-input contract: each broken URDF gives one line naming the file and the problem.
+TEST(BadUrdf, ErrorsNameTheFileAndTheProblem) {
+  const std::string urdf = readFile(urdfPath());
+  ASSERT_FALSE(urdf.empty());
+  const std::string missing = ::testing::TempDir() + "no_such.urdf";
+  EXPECT_EQ(loadError(missing), missing + ": cannot open the file");
+
+  const std::string not_xml = writeTemp("not_xml.urdf", "this is not a robot");
+  EXPECT_EQ(loadError(not_xml), not_xml + ": not a valid URDF (urdfdom could not parse it)");
+
+  const std::string no_knee = writeTemp("no_knee.urdf", replaced(urdf, "\"r_knee_joint\"", "\"r_knee_renamed\""));
+  EXPECT_EQ(loadError(no_knee), no_knee + ": joint 'r_knee_joint' is missing");
+
+  const std::string no_sole = writeTemp("no_sole.urdf", replaced(urdf, "\"l_sole_link\"", "\"l_plate_link\""));
+  EXPECT_EQ(loadError(no_sole), no_sole + ": sole link 'l_sole_link' is missing");
+
+  const std::string prismatic = writeTemp(
+      "prismatic.urdf", replaced(urdf, "<joint name=\"l_elbow_joint\" type=\"revolute\">", "<joint name=\"l_elbow_joint\" type=\"prismatic\">"));
+  EXPECT_EQ(loadError(prismatic), prismatic + ": joint 'l_elbow_joint' (child of 'l_upper_arm_link') is not revolute, "
+                                              "continuous or fixed; only those are supported");
+}
+
+}  // namespace
