@@ -2,7 +2,7 @@
 #   GAIT_TARGET=stm32f103: gait_firmware.elf/.bin/.hex for the CM-530 bootloader, and the emulator's boot
 #                          stub; the build prints flash and RAM use and fails over budget.
 #   GAIT_TARGET=host:      gait_firmware_core (core + POSIX board, for in-process tests) and gaitfw-posix.
-set(GAIT_FW_CORE_SOURCES core/app.c core/player.c core/gyro.c core/controller.c core/fw.c)
+set(GAIT_FW_CORE_SOURCES core/app.c core/bank.c core/monitor.c core/balance.c core/player.c core/gyro.c core/controller.c core/fw.c)
 # -Werror: the firmware builds warning-free with both compilers; a new warning is a bug to look at.
 set(GAIT_FW_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Wstrict-prototypes -Wmissing-prototypes
     -Wdouble-promotion -Werror)
@@ -33,7 +33,7 @@ if(GAIT_TARGET STREQUAL "stm32f103")
   add_executable(gait_firmware
     ${GAIT_FW_CORE_SOURCES} core/main.c
     board/stm32f103/startup.c board/stm32f103/board.c board/stm32f103/clock.c board/stm32f103/uart.c
-    board/stm32f103/adc.c "${CMAKE_CURRENT_BINARY_DIR}/gait_table.S")
+    board/stm32f103/adc.c board/stm32f103/flash.c "${CMAKE_CURRENT_BINARY_DIR}/gait_table.S")
   set_target_properties(gait_firmware PROPERTIES SUFFIX ".elf" C_EXTENSIONS OFF LINK_DEPENDS "${board_dir}/cm530_app.ld")
   target_include_directories(gait_firmware PRIVATE core board "${board_dir}")
   target_link_libraries(gait_firmware PRIVATE gait_shared)

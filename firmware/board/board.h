@@ -114,11 +114,36 @@ bool board_adc_read(board_adc_t channel, uint16_t *raw12);
 /* Restarts the independent watchdog, which board_init starts; missing it for about 0.5 s resets. */
 void board_watchdog_kick(void);
 
-/* ---- Gait table storage ------------------------------------------------------------------------- */
+/* ---- Gait table banks in internal flash --------------------------------------------------------- */
 
-/* The gait table image in the active flash bank (compiled in for now) and its size in bytes, or NULL
- * if the bank is empty. Not yet validated: the core opens it with gt_table_open before playing it. */
-const uint8_t *board_table_image(size_t *bytes);
+/* Two banks, each BOARD_BANK_TABLE_BYTES for a table image followed by one page for the bank header the
+ * core writes (core/bank.h). Bank 0 holds the compiled-in table on the CM-530. The core names flash only
+ * as (bank, offset): a board refuses any offset outside the bank, so no call can reach the code or the
+ * bootloader. Flash is NOR: erasing sets a page to 0xFF bytes, programming a half-word needs it erased. */
+#define BOARD_BANK_COUNT 2u
+#define BOARD_FLASH_PAGE_BYTES 2048u /* the STM32F103RE's (high-density) page, RM0008 §3.3.3 */
+#define BOARD_BANK_TABLE_BYTES 16384u /* GT_TABLE_BYTES_MAX */
+#define BOARD_BANK_BYTES (BOARD_BANK_TABLE_BYTES + BOARD_FLASH_PAGE_BYTES)
+#define BOARD_FLASH_ERASED_HALFWORD 0xFFFFu
+
+typedef enum {
+  BOARD_FLASH_OK = 0,
+  BOARD_FLASH_ERR_ADDRESS = 1,  /* bank, offset or alignment outside the banks: nothing was touched */
+  BOARD_FLASH_ERR_TIMEOUT = 2,  /* FLASH_SR.BSY did not clear in time */
+  BOARD_FLASH_ERR_PROGRAM = 3,  /* FLASH_SR.PGERR: the half-word was not erased */
+  BOARD_FLASH_ERR_PROTECT = 4,  /* FLASH_SR.WRPRTERR: the page is write protected */
+  BOARD_FLASH_ERR_VERIFY = 5,   /* the operation reported success but the read-back differs */
+  BOARD_FLASH_ERR_LOCKED = 6,   /* the unlock sequence did not unlock FLASH_CR */
+} board_flash_result_t;
+
+/* Bank contents, memory-mapped (BOARD_BANK_BYTES), or NULL for a bank number that does not exist. */
+const uint8_t *board_flash_bank(uint8_t bank);
+/* Erases the page holding offset (a multiple of BOARD_FLASH_PAGE_BYTES). Blocks for the erase, up to
+ * tens of milliseconds on the CM-530 (the CPU stalls on flash reads meanwhile): never call it while
+ * walking. */
+board_flash_result_t board_flash_erase_page(uint8_t bank, uint32_t offset);
+/* Programs one half-word at an even offset, which must read BOARD_FLASH_ERASED_HALFWORD. */
+board_flash_result_t board_flash_program(uint8_t bank, uint32_t offset, uint16_t value);
 
 #ifdef __cplusplus
 }

@@ -9,37 +9,66 @@ GAIT_STATIC_ASSERT(BOARD_TICK_US_MIN == GT_TICK_US_MIN && BOARD_TICK_US_MAX == G
                    "every tick a valid table asks for is one the board can run");
 GAIT_STATIC_ASSERT(APP_TICK_US_DEFAULT >= BOARD_TICK_US_MIN && APP_TICK_US_DEFAULT <= BOARD_TICK_US_MAX,
                    "the default tick is one the board can run");
+GAIT_STATIC_ASSERT(MONITOR_POLL_BYTES <= PLAYER_TAIL_BYTES_MAX, "a status poll fits behind a frame");
+GAIT_STATIC_ASSERT(APP_CROUCH_TORQUE_LIMIT <= AX12A_POSITION_MAX, "Torque Limit is 0..1023");
 
 /* Rows: current state; columns: event. Every cell is written out, so no transition is implicit. A WALK
- * request during CALIBRATE is not dispatched but kept until READY (app_tick). Short names for the table: */
+ * request during CALIBRATE, or in READY before the first key is reached, is not dispatched but kept
+ * (app_tick). Short names for the table: */
 #define BOOT APP_STATE_BOOT
 #define CALIB APP_STATE_CALIBRATE
 #define READY APP_STATE_READY
 #define WALK APP_STATE_WALK
 #define SAFE APP_STATE_SAFE
+#define STOPG APP_STATE_STOPPING
+#define FALLB APP_STATE_FALLBACK
 static const uint8_t transitions[APP_STATE_COUNT][APP_EVENT_COUNT] = {
-    /*                      TABLE_OK  TABLE_BAD  WALK   STOP   TABLE_END  CALIBRATED */
-    [APP_STATE_BOOT]      = {CALIB,   SAFE,      BOOT,  BOOT,  BOOT,      BOOT},
-    [APP_STATE_CALIBRATE] = {CALIB,   SAFE,      CALIB, CALIB, CALIB,     READY},
-    [APP_STATE_READY]     = {READY,   SAFE,      WALK,  READY, READY,     READY},
-    [APP_STATE_WALK]      = {WALK,    SAFE,      WALK,  READY, READY,     WALK},
-    [APP_STATE_SAFE]      = {SAFE,    SAFE,      SAFE,  SAFE,  SAFE,      SAFE},
+    /*                      TABLE_OK TABLE_BAD WALK   STOP   TABLE_END CALIBRATED FAULT  CROUCHED CLEAR */
+    [APP_STATE_BOOT]      = {CALIB,  SAFE,     BOOT,  BOOT,  BOOT,     BOOT,      FALLB, BOOT,    BOOT},
+    [APP_STATE_CALIBRATE] = {CALIB,  SAFE,     CALIB, CALIB, CALIB,    READY,     FALLB, CALIB,   CALIB},
+    [APP_STATE_READY]     = {READY,  SAFE,     WALK,  READY, READY,    READY,     FALLB, READY,   READY},
+    [APP_STATE_WALK]      = {WALK,   SAFE,     WALK,  STOPG, READY,    WALK,      FALLB, WALK,    WALK},
+    [APP_STATE_SAFE]      = {SAFE,   SAFE,     SAFE,  SAFE,  SAFE,     SAFE,      SAFE,  SAFE,    BOOT},
+    [APP_STATE_STOPPING]  = {STOPG,  SAFE,     WALK,  STOPG, READY,    STOPG,     FALLB, STOPG,   STOPG},
+    /* A fallback always runs to its end: nothing but its own completion leaves it. */
+    [APP_STATE_FALLBACK]  = {FALLB,  FALLB,    FALLB, FALLB, FALLB,    FALLB,     FALLB, SAFE,    FALLB},
 };
 #undef BOOT
 #undef CALIB
 #undef READY
 #undef WALK
 #undef SAFE
+#undef STOPG
+#undef FALLB
 GAIT_STATIC_ASSERT(sizeof transitions / sizeof transitions[0] == APP_STATE_COUNT, "a row per state");
 GAIT_STATIC_ASSERT(sizeof transitions[0] / sizeof transitions[0][0] == APP_EVENT_COUNT, "a column per event");
 
 static const char *const state_names[APP_STATE_COUNT] = {
-    [APP_STATE_BOOT] = "BOOT", [APP_STATE_CALIBRATE] = "CALIBRATE", [APP_STATE_READY] = "READY",
-    [APP_STATE_WALK] = "WALK", [APP_STATE_SAFE] = "SAFE"};
+    [APP_STATE_BOOT] = "BOOT",         [APP_STATE_CALIBRATE] = "CALIBRATE", [APP_STATE_READY] = "READY",
+    [APP_STATE_WALK] = "WALK",         [APP_STATE_SAFE] = "SAFE",           [APP_STATE_STOPPING] = "STOPPING",
+    [APP_STATE_FALLBACK] = "FALLBACK"};
 GAIT_STATIC_ASSERT(sizeof state_names / sizeof state_names[0] == APP_STATE_COUNT, "a name per state");
 
 /* Bytes moved from the bus per board_dxl_receive call; the loop drains until empty. */
 #define DXL_RX_CHUNK 32u
+#define US_PER_S 1000000u
+#define TORQUE_OFF 0u
+
+/* The crouch, as offsets (servo units) from the table's first key for the Bioloid Premium's leg pitch
+ * joints, by Dynamixel ID as in the ROBOTIS assembly: 11/12 hip pitch, 13/14 knee, 15/16 ankle pitch,
+ * odd IDs on the right, even on the left. The sides are mirror images, so their signs are opposite; the
+ * knee bends twice as far as hip and ankle, which keeps the trunk over the feet. The signs follow the
+ * mirror convention and are UNCONFIRMED on the robot (the simulated bus has no geometry). Other joints
+ * go to their first-key position. */
+#define CROUCH_KNEE_UNITS 120
+#define CROUCH_HIP_UNITS (CROUCH_KNEE_UNITS / 2)
+static const struct {
+  uint8_t id;
+  int16_t offset;
+} crouch_offsets[] = {
+    {11, -CROUCH_HIP_UNITS}, {12, CROUCH_HIP_UNITS},  {13, CROUCH_KNEE_UNITS},
+    {14, -CROUCH_KNEE_UNITS}, {15, CROUCH_HIP_UNITS}, {16, -CROUCH_HIP_UNITS},
+};
 
 app_state_t app_next_state(app_state_t state, app_event_t event) {
   if ((unsigned)state >= APP_STATE_COUNT || (unsigned)event >= APP_EVENT_COUNT) return APP_STATE_SAFE;
@@ -51,18 +80,174 @@ const char *app_state_name(app_state_t state) {
 }
 
 static void show_state(app_state_t state) {
-  board_led_set(BOARD_LED_PLAY, state == APP_STATE_WALK);
-  board_led_set(BOARD_LED_MANAGE, state == APP_STATE_SAFE);
+  board_led_set(BOARD_LED_PLAY, state == APP_STATE_WALK || state == APP_STATE_STOPPING);
+  board_led_set(BOARD_LED_MANAGE, state == APP_STATE_SAFE || state == APP_STATE_FALLBACK);
 }
+
+/* ---- Ramps: READY's move to the first key, FALLBACK's crouch --------------------------------------- */
+
+static uint16_t first_key_goal(const app_t *app, uint8_t joint) {
+  return gt_goal_position(gt_key_position_q(&app->player.table, 0, joint));
+}
+
+/* Ticks to cover `distance` servo units at `speed` units per second, rounded up. */
+static uint32_t ramp_steps(uint32_t distance, uint32_t speed, uint32_t tick_us) {
+  const uint32_t units_x_us_per_step = speed * tick_us;
+  return (distance * US_PER_S + units_x_us_per_step - 1u) / units_x_us_per_step;
+}
+/* 32-bit arithmetic is enough: the longest move in microsecond-units plus the largest step (the fastest
+ * speed at the longest tick). */
+GAIT_STATIC_ASSERT((uint64_t)AX12A_POSITION_MAX * US_PER_S + (uint64_t)APP_CROUCH_SPEED * BOARD_TICK_US_MAX <= UINT32_MAX &&
+                       APP_READY_SPEED <= APP_CROUCH_SPEED && APP_READY_SPEED > 0u,
+                   "ramp_steps fits 32 bits");
+
+static void ramp_plan(app_t *app, uint32_t speed) {
+  app_ramp_t *r = &app->ramp;
+  uint32_t longest = 0;
+  for (uint8_t i = 0; i < r->count; ++i) {
+    uint32_t distance = r->to[i] > r->from[i] ? (uint32_t)(r->to[i] - r->from[i]) : (uint32_t)(r->from[i] - r->to[i]);
+    if (distance > longest) longest = distance;
+  }
+  r->step = 0;
+  r->steps = ramp_steps(longest, speed, app->tick_us);
+}
+
+static bool ramp_done(const app_ramp_t *r) { return r->step >= r->steps; }
+
+/* The next step of the ramp as a SYNC_WRITE of Goal Position into app->tx; remembers the goals sent. */
+static size_t ramp_frame(app_t *app) {
+  app_ramp_t *r = &app->ramp;
+  uint8_t ids[GT_MAX_JOINTS];
+  uint8_t data[GT_MAX_JOINTS * PLAYER_GOAL_BYTES];
+  r->step++;
+  for (uint8_t i = 0; i < r->count; ++i) {
+    int32_t delta = (int32_t)r->to[i] - (int32_t)r->from[i];
+    uint16_t goal = (uint16_t)((int32_t)r->from[i] + delta * (int32_t)r->step / (int32_t)r->steps);
+    uint8_t j = r->joint[i];
+    app->goal[j] = goal;
+    ids[i] = app->player.table.dxl_id[j];
+    data[i * PLAYER_GOAL_BYTES] = dxl_lo(goal);
+    data[i * PLAYER_GOAL_BYTES + 1u] = dxl_hi(goal);
+  }
+  return dxl_encode_sync_write(app->tx, PLAYER_PACKET_BYTES_MAX, AX_GOAL_POSITION, PLAYER_GOAL_BYTES, ids, data, r->count);
+}
+
+/* READY: from where the joints were told to be (or, the first time, where they report they are) to the
+ * first key. Without servo polls there is nothing to read: the first key is taken as reached. */
+static void ready_plan(app_t *app) {
+  const uint8_t joints = app->player.table.joint_count;
+  app->ramp.count = 0;
+  app->ramp.steps = 0;
+  if (!app->goal_known && app->config.servo_poll && !monitor_all_known(&app->monitor)) return; /* still reading */
+  for (uint8_t j = 0; j < joints; ++j) {
+    app->ramp.joint[j] = j;
+    app->ramp.from[j] = app->goal_known ? app->goal[j] : app->config.servo_poll ? app->monitor.present[j] : first_key_goal(app, j);
+    app->ramp.to[j] = first_key_goal(app, j);
+  }
+  app->ramp.count = joints;
+  ramp_plan(app, APP_READY_SPEED);
+  app->posed = ramp_done(&app->ramp);
+}
+
+static int16_t crouch_offset(uint8_t id) {
+  for (size_t i = 0; i < sizeof crouch_offsets / sizeof crouch_offsets[0]; ++i)
+    if (crouch_offsets[i].id == id) return crouch_offsets[i].offset;
+  return 0;
+}
+
+/* FALLBACK: every joint whose position is known (told or reported) to the crouch; a joint known neither
+ * way is left out rather than sent somewhere it may jump to. */
+static void crouch_plan(app_t *app) {
+  app_ramp_t *r = &app->ramp;
+  r->count = 0;
+  for (uint8_t j = 0; j < app->player.table.joint_count; ++j) {
+    uint16_t from;
+    if (app->goal_known) from = app->goal[j];
+    else if (app->monitor.known[j]) from = app->monitor.present[j];
+    else continue;
+    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(app->player.table.dxl_id[j]);
+    r->joint[r->count] = j;
+    r->from[r->count] = from;
+    r->to[r->count] = (uint16_t)(to < 0 ? 0 : to > (int32_t)AX12A_POSITION_MAX ? (int32_t)AX12A_POSITION_MAX : to);
+    r->count++;
+  }
+  ramp_plan(app, APP_CROUCH_SPEED);
+}
+
+/* ---- State changes -------------------------------------------------------------------------------- */
 
 static void dispatch(app_t *app, app_event_t event) {
   app_state_t next = app_next_state(app->state, event);
   if (event == APP_EVENT_WALK && next != APP_STATE_WALK) app->stats.walks_refused++;
   if (next == app->state) return;
-  /* Entry actions. A walk always starts from the table's first key. */
-  if (next == APP_STATE_WALK) player_rewind(&app->player);
+  app_state_t previous = app->state;
   app->state = next;
+  /* Entry actions. */
+  switch (next) {
+    case APP_STATE_CALIBRATE:
+      gyro_calibration_start(&app->gyro, app->config.gyro_samples);
+      monitor_init(&app->monitor, &app->player.table);
+      break;
+    case APP_STATE_READY:
+      app->posed = false;
+      ready_plan(app);
+      break;
+    case APP_STATE_WALK:
+      if (previous == APP_STATE_READY) player_rewind(&app->player); /* from STOPPING it just goes on */
+      break;
+    case APP_STATE_STOPPING:
+      app->seam_passed = false;
+      break;
+    case APP_STATE_FALLBACK:
+      app->stats.fallbacks++;
+      app->fallback_phase = APP_FALLBACK_TORQUE_LIMIT;
+      crouch_plan(app);
+      break;
+    case APP_STATE_SAFE:
+      app->torque_off_due = previous == APP_STATE_FALLBACK;
+      /* With torque off the joints go wherever they are pushed: the goals sent no longer say where
+       * they are, so a later READY reads the present positions again. */
+      app->goal_known = false;
+      break;
+    default:
+      break;
+  }
   show_state(next);
+}
+
+/* Records causes in the fault log (the first one's tick, state and servo) and falls back. */
+static void raise_fault(app_t *app, uint32_t causes) {
+  if (causes == 0u) return;
+  app_fault_log_t *log = &app->fault_log;
+  if (log->causes == 0u) {
+    log->tick = app->stats.ticks;
+    log->state = (uint8_t)app->state;
+  }
+  if (log->servo_id == 0u && app->monitor.servo_id != 0u) {
+    log->servo_id = app->monitor.servo_id;
+    log->servo_error = app->monitor.servo_error;
+  }
+  log->causes |= causes;
+  app->faults |= APP_FAULT_FALLBACK;
+  app->walk_request = false; /* a walk that was waiting (calibration, first key) is off */
+  dispatch(app, APP_EVENT_FAULT);
+}
+
+/* Opens the active bank's table for the player. Without one, the status reported is bank 0's (the
+ * compiled-in table's), which says most about why the robot will not walk. A new table starts a new
+ * record of where its joints were told to be. */
+static void open_active_table(app_t *app) {
+  size_t image_bytes = 0;
+  const uint8_t *image = bank_active_image(&app->bank, &image_bytes);
+  app->table_status = image != NULL ? player_open(&app->player, image, image_bytes) : app->bank.bank_status[0];
+  if (image == NULL) (void)player_open(&app->player, NULL, 0);
+  if (app->table_status == GT_OK) app->faults &= ~(uint32_t)APP_FAULT_TABLE;
+  else app->faults |= APP_FAULT_TABLE;
+  app->tick_us = app->table_status == GT_OK ? player_tick_us(&app->player) : (uint16_t)APP_TICK_US_DEFAULT;
+  app->goal_known = false;
+  monitor_init(&app->monitor, &app->player.table);
+  monitor_use_gyro(&app->monitor, &app->gyro);
+  balance_bind(&app->balance, &app->player.table);
 }
 
 void app_init(app_t *app, const app_config_t *config) {
@@ -71,25 +256,59 @@ void app_init(app_t *app, const app_config_t *config) {
   app->state = APP_STATE_BOOT;
   dxl_parser_reset(&app->dxl_parser);
   controller_init(&app->controller);
-
-  size_t image_bytes = 0;
-  const uint8_t *image = board_table_image(&image_bytes);
-  app->table_status = player_open(&app->player, image, image_bytes);
-  if (app->table_status != GT_OK) app->faults |= APP_FAULT_TABLE;
-  app->tick_us = app->table_status == GT_OK ? player_tick_us(&app->player) : (uint16_t)APP_TICK_US_DEFAULT;
+  balance_defaults(&app->balance);
+  bank_select(&app->bank);
+  open_active_table(app);
 
   /* A button held while powering up (or held by a fixture) must be released before it counts. */
   app->buttons = board_buttons();
   app->buttons_masked = app->buttons;
   app->walk_request = config->autostart;
-  gyro_calibration_start(&app->gyro, config->gyro_samples);
   board_led_set(BOARD_LED_POWER, true);
   show_state(app->state);
+}
+
+static bool may_write_flash(const app_t *app) {
+  return app->state == APP_STATE_READY || app->state == APP_STATE_SAFE;
+}
+
+bank_upload_status_t app_upload_begin(app_t *app) {
+  if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
+  return bank_upload_begin(&app->bank);
+}
+
+bank_upload_status_t app_upload_chunk(app_t *app, const uint8_t *data, size_t length) {
+  if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
+  return bank_upload_chunk(&app->bank, data, length);
+}
+
+bank_upload_status_t app_upload_commit(app_t *app) {
+  if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
+  bank_upload_status_t status = bank_upload_commit(&app->bank);
+  if (status != BANK_UPLOAD_COMMITTED) return status;
+  uint16_t old_tick_us = app->tick_us;
+  open_active_table(app);
+  /* The tick is the table's own; the board refuses nothing a valid table asks for (static assert above). */
+  if (app->tick_us != old_tick_us) (void)board_tick_start(app->tick_us);
+  /* Other joints, or the same ones elsewhere: READY reads and moves again before any walk. */
+  if (app->state == APP_STATE_READY) {
+    app->posed = false;
+    ready_plan(app);
+  }
+  return status;
 }
 
 void app_request_walk(app_t *app) { app->walk_request = true; }
 
 void app_request_stop(app_t *app) { app->stop_request = true; }
+
+void app_request_fallback(app_t *app) { app->fallback_request = true; }
+
+bool app_request_clear(app_t *app) {
+  if (app->state == APP_STATE_FALLBACK) return false;
+  app->clear_request = true;
+  return true;
+}
 
 static void poll_buttons(app_t *app) {
   uint8_t held = board_buttons();
@@ -102,7 +321,7 @@ static void poll_buttons(app_t *app) {
   }
 }
 
-/* Keeps the receive side empty and counts what the servos say; status packets are not yet acted on. */
+/* Keeps the receive side empty and hands every status packet to the monitor. */
 static void drain_bus(app_t *app) {
   uint8_t chunk[DXL_RX_CHUNK];
   size_t n;
@@ -111,24 +330,112 @@ static void drain_bus(app_t *app) {
     for (size_t i = 0; i < n; ++i) {
       dxl_packet_t packet;
       dxl_parse_result_t result = dxl_parser_feed(&app->dxl_parser, chunk[i], &packet);
-      if (result == DXL_PARSE_PACKET) app->stats.dxl_rx_packets++;
-      else if (result != DXL_PARSE_PENDING) app->stats.dxl_rx_bad++;
+      if (result == DXL_PARSE_PACKET) {
+        app->stats.dxl_rx_packets++;
+        monitor_on_status(&app->monitor, &packet);
+      } else if (result != DXL_PARSE_PENDING) {
+        app->stats.dxl_rx_bad++;
+        if (result == DXL_PARSE_BAD_CHECKSUM) monitor_on_corrupt(&app->monitor, packet.id);
+      }
     }
   }
 }
 
+/* ---- Output: at most one transmission per tick ---------------------------------------------------- */
+
+static bool polls_servos(const app_t *app) {
+  return app->config.servo_poll && (app->state == APP_STATE_CALIBRATE || app->state == APP_STATE_READY ||
+                                    app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING);
+}
+
+/* Sends buf[0..length) followed by this tick's status poll (buf has PLAYER_TAIL_BYTES_MAX to spare). */
+static void transmit(app_t *app, uint8_t *buf, size_t length, bool frame) {
+  if (polls_servos(app)) length += monitor_poll(&app->monitor, buf + length, MONITOR_POLL_BYTES);
+  if (length > 0 && board_dxl_send(buf, length) && frame) app->stats.frames++;
+}
+
+static size_t broadcast_write(app_t *app, uint8_t address, const uint8_t *data, size_t count) {
+  uint8_t params[1u + sizeof(uint16_t)];
+  params[0] = address;
+  memcpy(&params[1], data, count);
+  return dxl_encode(app->tx, sizeof app->tx, DXL_BROADCAST_ID, DXL_INST_WRITE, params, 1u + count);
+}
+
 static void walk(app_t *app, uint32_t ticks_elapsed, bool just_started) {
+  const uint32_t before_us = player_time_us(&app->player);
+  if (app->state == APP_STATE_STOPPING && app->seam_passed) player_rewind(&app->player); /* play the seam */
   /* Ticks the loop missed still happened: skip the gait forward so it stays on time. */
   if (!just_started && ticks_elapsed > 1u) player_advance(&app->player, (ticks_elapsed - 1u) * app->tick_us);
+  player_sample(&app->player);
+  balance_apply(&app->balance, &app->monitor, app->player.pos_q);
+  size_t length = player_encode(&app->player);
+  for (uint8_t j = 0; j < app->player.table.joint_count; ++j)
+    app->goal[j] = dxl_word(app->player.goal[j * PLAYER_GOAL_BYTES], app->player.goal[j * PLAYER_GOAL_BYTES + 1u]);
+  app->goal_known = length > 0;
+  transmit(app, app->player.packet, length, true);
+  bool ended = player_at_end(&app->player);
+  bool at_seam = app->state == APP_STATE_STOPPING && app->seam_passed;
+  player_advance(&app->player, app->tick_us);
+  /* A looping table's clock only ever goes back when it wraps. */
+  app->seam_passed = (app->player.table.flags & GT_FLAG_LOOP) && player_time_us(&app->player) < before_us;
+  if (ended || at_seam) dispatch(app, APP_EVENT_TABLE_END);
+}
+
+static void ready(app_t *app) {
+  if (!app->posed && app->ramp.count == 0u) ready_plan(app); /* still waiting for the present positions */
+  if (!app->posed && !ramp_done(&app->ramp)) {
+    transmit(app, app->tx, ramp_frame(app), true);
+    app->goal_known = true;
+    app->posed = ramp_done(&app->ramp);
+    return;
+  }
+  transmit(app, app->tx, 0, false); /* holding the pose (or still reading): just the poll */
+}
+
+static void fallback_torque_off(app_t *app) {
+  const uint8_t off = TORQUE_OFF;
+  app->fallback_phase = APP_FALLBACK_TORQUE_OFF;
+  transmit(app, app->tx, broadcast_write(app, AX_TORQUE_ENABLE, &off, 1u), false);
+  app->torque_off_sent = 1;
+  dispatch(app, APP_EVENT_CROUCHED);
+}
+
+static void fallback(app_t *app) {
+  if (app->fallback_phase == APP_FALLBACK_TORQUE_LIMIT) {
+    const uint8_t limit[2] = {dxl_lo(APP_CROUCH_TORQUE_LIMIT), dxl_hi(APP_CROUCH_TORQUE_LIMIT)};
+    transmit(app, app->tx, broadcast_write(app, AX_TORQUE_LIMIT, limit, sizeof limit), false);
+    app->fallback_phase = APP_FALLBACK_CROUCH;
+  } else if (app->fallback_phase == APP_FALLBACK_CROUCH && app->ramp.count > 0u && !ramp_done(&app->ramp)) {
+    transmit(app, app->tx, ramp_frame(app), true);
+  } else {
+    fallback_torque_off(app); /* straight after the crouch's last step: no tick is wasted */
+  }
+}
+
+static void safe(app_t *app) {
+  if (!app->torque_off_due || app->torque_off_sent >= APP_TORQUE_OFF_SENDS) return;
+  const uint8_t off = TORQUE_OFF;
+  transmit(app, app->tx, broadcast_write(app, AX_TORQUE_ENABLE, &off, 1u), false);
+  app->torque_off_sent++;
+}
+
+static void output(app_t *app, uint32_t ticks_elapsed, bool just_started) {
+  /* The previous transmission is still going out (only possible on a badly overrun tick): the gait
+   * keeps its time, the rest waits a tick. */
   if (board_dxl_tx_busy()) {
     app->stats.tx_busy++;
-  } else {
-    size_t length = player_frame(&app->player);
-    if (length > 0 && board_dxl_send(app->player.packet, length)) app->stats.frames++;
+    if ((app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING) && !just_started)
+      player_advance(&app->player, ticks_elapsed * app->tick_us);
+    return;
   }
-  bool ended = player_at_end(&app->player);
-  player_advance(&app->player, app->tick_us);
-  if (ended) dispatch(app, APP_EVENT_TABLE_END);
+  switch (app->state) {
+    case APP_STATE_WALK:
+    case APP_STATE_STOPPING: walk(app, ticks_elapsed, just_started); break;
+    case APP_STATE_READY: ready(app); break;
+    case APP_STATE_FALLBACK: fallback(app); break;
+    case APP_STATE_SAFE: safe(app); break;
+    default: transmit(app, app->tx, 0, false); break; /* CALIBRATE: polls only */
+  }
 }
 
 void app_tick(app_t *app, uint32_t ticks_elapsed) {
@@ -139,28 +446,50 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
 
   poll_buttons(app);
   drain_bus(app);
+  const uint32_t pc_packets = app->controller.packets;
   controller_poll(&app->controller, app);
 
+  if (app->clear_request) {
+    app->clear_request = false;
+    memset(&app->fault_log, 0, sizeof app->fault_log);
+    app->faults &= ~(uint32_t)APP_FAULT_FALLBACK;
+    (void)monitor_take_causes(&app->monitor);
+    app->monitor.servo_id = 0;
+    dispatch(app, APP_EVENT_CLEAR);
+  }
   if (app->state == APP_STATE_BOOT) dispatch(app, app->table_status == GT_OK ? APP_EVENT_TABLE_OK : APP_EVENT_TABLE_BAD);
   if (app->state == APP_STATE_CALIBRATE && gyro_calibration_tick(&app->gyro)) {
     if (app->gyro.status != GYRO_OK && app->gyro.status != GYRO_SKIPPED) app->faults |= APP_FAULT_NO_BALANCE;
+    else app->faults &= ~(uint32_t)APP_FAULT_NO_BALANCE;
+    monitor_use_gyro(&app->monitor, &app->gyro);
     dispatch(app, APP_EVENT_CALIBRATED);
   }
+
+  /* Everything that can make the robot fall back, before anything moves this tick. */
+  if (polls_servos(app)) monitor_gyro_tick(&app->monitor, app->tick_us);
+  uint32_t causes = monitor_take_causes(&app->monitor);
+  if (app->fallback_request) causes |= FALLBACK_COMMAND;
+  app->fallback_request = false;
+  raise_fault(app, causes);
+
   app_state_t before = app->state;
   if (app->stop_request) {
     dispatch(app, APP_EVENT_STOP);
-    app->walk_request = false; /* a stop cancels a walk still waiting for calibration */
-  } else if (app->walk_request && app->state != APP_STATE_CALIBRATE) {
+    app->walk_request = false; /* a stop cancels a walk still waiting for calibration or the first key */
+  } else if (app->walk_request && app->state != APP_STATE_CALIBRATE && !(app->state == APP_STATE_READY && !app->posed)) {
     dispatch(app, APP_EVENT_WALK);
     app->walk_request = false;
   }
   app->stop_request = false;
 
-  if (app->state == APP_STATE_WALK) walk(app, ticks_elapsed, before != APP_STATE_WALK);
+  output(app, ticks_elapsed, before != APP_STATE_WALK && app->state == APP_STATE_WALK);
 
   /* Measured here, so it covers the core's work (interpolation, packet) but not the interrupts that
    * send the bytes. Wrap-safe by subtraction. */
   uint32_t cost = board_cycles() - started;
   app->stats.tick_cycles_last = cost;
   if (cost > app->stats.tick_cycles_max) app->stats.tick_cycles_max = cost;
+  const bool walking = app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING;
+  if (walking && before == app->state && app->controller.packets == pc_packets && cost > app->stats.tick_cycles_walk_max)
+    app->stats.tick_cycles_walk_max = cost;
 }

@@ -1,24 +1,38 @@
 /* The application: a state machine over the table player, driven one control tick at a time.
  *
- *   BOOT --table ok--> CALIBRATE --calibrated--> READY --walk--> WALK --stop / table end--> READY
- *     `--table bad--> SAFE (holds: no table to play; later issues add fallbacks that lead here too)
+ *   BOOT --table ok--> CALIBRATE --calibrated--> READY --walk--> WALK --stop--> STOPPING --seam--> READY
+ *     `--table bad--> SAFE            any moving state --fault--> FALLBACK --crouched--> SAFE
+ *                                     SAFE --clear--> BOOT
  *
  * CALIBRATE measures the gyro centre while the robot stands still (gyro.h); a walk requested meanwhile
  * waits for it. A calibration without a usable centre is flagged and the robot walks without balance.
+ * READY first reads every servo's present position (the status polls), then moves to the table's first
+ * key at a limited speed (APP_READY_SPEED); a walk waits until it is there. WALK loops the table from its
+ * first key; STOPPING plays on to the end of the cycle (the loop seam, where the table starts: double
+ * support), then READY. A non-looping table goes to READY at its last key.
+ *
+ * Fallback (monitor.h lists the causes): the gait stops at once, a broadcast lowers every servo's Torque
+ * Limit to APP_CROUCH_TORQUE_LIMIT, the joints move from where they were told to be to a protective
+ * crouch at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause is latched in the fault
+ * log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes SAFE back to BOOT.
  *
  * Walk and stop come from the START button (a button already held at boot is not a press), from the
- * controller protocol on the PC link (controller.h), or from autostart. app_tick() is the whole per-tick job; tests call it
- * directly, the firmware calls it from fw_run(). It calls the board only through board.h. */
+ * controller protocol on the PC link (controller.h), or from autostart. app_tick() is the whole per-tick
+ * job; tests call it directly, the firmware calls it from fw_run(). It calls the board only through
+ * board.h, and sends at most one transmission per tick: the frame, followed by one servo status READ. */
 #ifndef GAIT_FIRMWARE_APP_H
 #define GAIT_FIRMWARE_APP_H
 
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "balance.h"
+#include "bank.h"
 #include "controller.h"
 #include "gait/dxl.h"
 #include "gyro.h"
 #include "gait/table.h"
+#include "monitor.h"
 #include "player.h"
 
 #ifdef __cplusplus
@@ -29,10 +43,12 @@ extern "C" {
 typedef enum {
   APP_STATE_BOOT = 0,      /* table opened by app_init; the first tick decides CALIBRATE or SAFE */
   APP_STATE_CALIBRATE = 1, /* measuring the gyro centre at rest */
-  APP_STATE_READY = 2,     /* a valid table, not walking */
+  APP_STATE_READY = 2,     /* a valid table, not walking; moves to the first key, then holds it */
   APP_STATE_WALK = 3,      /* playing the table, one SYNC_WRITE per tick */
-  APP_STATE_SAFE = 4,      /* refusing to move; faults says why */
-  APP_STATE_COUNT = 5,
+  APP_STATE_SAFE = 4,      /* torque off (after a fallback) or never moved (no table); faults say why */
+  APP_STATE_STOPPING = 5,  /* playing on to the end of the cycle, then READY */
+  APP_STATE_FALLBACK = 6,  /* reduced torque, moving to the crouch; then torque off and SAFE */
+  APP_STATE_COUNT = 7,
 } app_state_t;
 
 typedef enum {
@@ -40,24 +56,68 @@ typedef enum {
   APP_EVENT_TABLE_BAD, /* it did not (table_status says why) */
   APP_EVENT_WALK,      /* a request to start walking */
   APP_EVENT_STOP,      /* a request to stop */
-  APP_EVENT_TABLE_END, /* a non-looping table played its last key */
+  APP_EVENT_TABLE_END, /* the table played its last key (non-looping) or reached its seam (STOPPING) */
   APP_EVENT_CALIBRATED, /* gyro calibration ended, with or without a centre */
+  APP_EVENT_FAULT,     /* a fallback cause was raised */
+  APP_EVENT_CROUCHED,  /* the fallback sequence ended with torque off */
+  APP_EVENT_CLEAR,     /* the fault log was cleared */
   APP_EVENT_COUNT,
 } app_event_t;
 
-/* Fault causes, kept as bits so that several can be on record at once. */
+/* Standing conditions, kept as bits so that several can be on record at once. */
 enum app_fault_bit {
-  APP_FAULT_TABLE = 1u << 0,     /* the table in flash failed gt_table_open: the player never walks */
+  APP_FAULT_TABLE = 1u << 0,     /* no bank holds a table that opens: the player never walks */
   APP_FAULT_NO_BALANCE = 1u << 1, /* gyro calibration found no usable centre (gyro.status says why) */
+  APP_FAULT_FALLBACK = 1u << 2,   /* the fault log holds a fallback cause (fault_log) */
 };
 
 /* Used when no valid table supplies its own tick: 125 Hz, the DARwIn-OP motion manager's rate. */
 #define APP_TICK_US_DEFAULT 8000u
+/* READY's move to the first key: about 29 deg/s (1023 units are 300 deg), slow enough to be harmless
+ * from any starting posture. */
+#define APP_READY_SPEED 100u /* servo units per second */
+/* Fallback: Torque Limit while crouching, in the servo's 0.1 % units (AX-12A Max Torque 1023 = 100 %),
+ * and the crouch's speed. */
+#define APP_CROUCH_TORQUE_LIMIT 300u
+#define APP_CROUCH_SPEED 200u /* servo units per second */
+/* The broadcast that switches torque off is repeated on this many ticks: it gets no reply, so a
+ * corrupted copy would go unnoticed. */
+#define APP_TORQUE_OFF_SENDS 3u
 
 typedef struct {
   bool autostart;       /* request WALK right after boot, without waiting for START */
   uint16_t gyro_samples; /* gyro calibration samples per axis (GYRO_SAMPLES_DEFAULT); 0 skips it */
+  /* Poll the servos' status, one READ per tick. Only a host run without servos on the bus (a capture
+   * file, no --dxl) turns it off: then READY cannot read where the joints are and starts from the
+   * table's first key, and no servo cause can be raised. The CM-530 image always polls. */
+  bool servo_poll;
 } app_config_t;
+
+/* The fault log: every fallback cause since the last clear, and when the first came. */
+typedef struct {
+  uint32_t causes;     /* FALLBACK_* */
+  uint32_t tick;       /* stats.ticks when the first cause came */
+  uint8_t state;       /* the app state it interrupted */
+  uint8_t servo_id;    /* the first servo cause's servo, 0 if none */
+  uint8_t servo_error; /* its status error byte */
+} app_fault_log_t;
+
+/* FALLBACK's steps, one packet each (the crouch takes as many ticks as its speed needs). */
+typedef enum {
+  APP_FALLBACK_TORQUE_LIMIT = 0, /* broadcast Torque Limit = APP_CROUCH_TORQUE_LIMIT */
+  APP_FALLBACK_CROUCH = 1,       /* the ramp to the crouch */
+  APP_FALLBACK_TORQUE_OFF = 2,   /* broadcast Torque Enable = 0, then SAFE */
+} app_fallback_phase_t;
+
+/* A move of some joints from where they are to a target in a straight line, one step per tick. */
+typedef struct {
+  uint8_t count;                 /* joints in the move */
+  uint8_t joint[GT_MAX_JOINTS];  /* their indices in the table */
+  uint16_t from[GT_MAX_JOINTS];
+  uint16_t to[GT_MAX_JOINTS];
+  uint32_t step;
+  uint32_t steps; /* 0: nothing to move */
+} app_ramp_t;
 
 typedef struct {
   uint32_t ticks;         /* control ticks since boot, missed ones included */
@@ -70,6 +130,10 @@ typedef struct {
   uint32_t dxl_rx_bad; /* packets with a bad checksum or length */
   uint32_t tick_cycles_last; /* cost of the last app_tick in board_cycles() units */
   uint32_t tick_cycles_max;  /* the most expensive one since boot */
+  uint32_t fallbacks;        /* times FALLBACK was entered */
+  /* The most expensive walking tick (WALK or STOPPING) that answered no PC request: the gait's own
+   * cost (interpolation, balance, packet, status poll), which the 3000-instruction budget is about. */
+  uint32_t tick_cycles_walk_max;
 } app_stats_t;
 
 typedef struct app {
@@ -82,12 +146,27 @@ typedef struct app {
   uint8_t buttons_masked; /* held since boot and not yet released: not presses */
   bool walk_request;
   bool stop_request;
+  bool clear_request;
+  bool fallback_request;
+  bool posed;          /* READY has reached the first key: a walk may start */
+  bool seam_passed;    /* STOPPING: the last advance wrapped the loop, so this tick plays the first key */
+  uint8_t fallback_phase; /* app_fallback_phase_t */
+  bool torque_off_due; /* SAFE after a fallback: torque-off broadcasts still to repeat */
+  uint8_t torque_off_sent;
   app_config_t config;
   app_stats_t stats;
+  app_fault_log_t fault_log;
+  uint16_t goal[GT_MAX_JOINTS]; /* the last Goal Position sent to each joint */
+  bool goal_known;              /* goal[] was sent at least once since the table opened */
+  app_ramp_t ramp;              /* READY's move to the first key, or FALLBACK's crouch */
+  bank_t bank; /* which flash bank is active, and the upload into the other */
   player_t player;
   gyro_t gyro;
+  monitor_t monitor;
+  balance_t balance;
   dxl_parser_t dxl_parser; /* replies on the Dynamixel bus */
   controller_t controller; /* the PC link */
+  uint8_t tx[PLAYER_PACKET_BYTES_MAX + PLAYER_TAIL_BYTES_MAX]; /* packets other than the player's frame */
 } app_t;
 
 /* Enters BOOT: opens the board's table (a full CRC check, so before the tick starts) and samples the
@@ -99,6 +178,17 @@ void app_tick(app_t *app, uint32_t ticks_elapsed);
 /* Requests walking or stopping; acted on at the next tick. */
 void app_request_walk(app_t *app);
 void app_request_stop(app_t *app);
+/* Requests a fallback (cause FALLBACK_COMMAND) at the next tick. */
+void app_request_fallback(app_t *app);
+/* Clears the fault log at the next tick; false, and nothing is cleared, during FALLBACK (the sequence
+ * finishes first). From SAFE this goes back to BOOT. */
+bool app_request_clear(app_t *app);
+/* Table upload through the controller protocol (bank.h): refused (BANK_UPLOAD_ERR_STATE) unless the app
+ * is READY or SAFE, because flash erases stall the CPU and the gait with it. A successful commit opens
+ * the new table at once (and restarts the tick at its period); the old bank stays active on any failure. */
+bank_upload_status_t app_upload_begin(app_t *app);
+bank_upload_status_t app_upload_chunk(app_t *app, const uint8_t *data, size_t length);
+bank_upload_status_t app_upload_commit(app_t *app);
 /* The state an event leads to from a state: the transition table, exposed for tests. */
 app_state_t app_next_state(app_state_t state, app_event_t event);
 /* Short upper-case name of a state, for logs. */

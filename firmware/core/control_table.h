@@ -36,8 +36,33 @@ enum ct_address {
   CT_RESERVED_53 = 53,      /* u8  R  0 */
   CT_GYRO_X_CENTRE = 54,    /* u16 R  measured rest output of port 3, 12-bit; 0 unless GYRO_OK */
   CT_GYRO_Y_CENTRE = 56,    /* u16 R  port 4 */
-  CT_BYTES = 58,
+  CT_ACTIVE_BANK = 58,      /* u8  R  flash bank of the active table, 0xFF without one */
+  CT_UPLOAD_STATUS = 59,    /* u8  R  bank_upload_status_t of the last upload step */
+  CT_BANK_SEQUENCE = 60,    /* u32 R  sequence number of the active bank (0: the compiled-in table) */
+  CT_UPLOAD_BYTES = 64,     /* u16 R  bytes staged by the current upload */
+  CT_UPLOAD_TABLE_STATUS = 66, /* u8 R gt_status_t of the staged image at the last commit */
+  CT_UPLOAD_FLASH_ERROR = 67,  /* u8 R board_flash_result_t of the last flash failure */
+  CT_FAULT_CAUSES = 68,     /* u16 R  fault log: FALLBACK_* causes since the last clear */
+  CT_FAULT_TICK = 70,       /* u32 R  fault log: TICKS when the first of them came */
+  CT_FAULT_STATE = 74,      /* u8  R  fault log: the app state it interrupted */
+  CT_FAULT_SERVO_ID = 75,   /* u8  R  fault log: the first servo that caused one, 0 if none */
+  CT_FAULT_SERVO_ERROR = 76, /* u8 R  fault log: that servo's status error byte */
+  CT_SERVO_VOLTAGE = 77,    /* u8  R  the last Present Voltage a servo reported, 0.1 V, 0 before any */
+  CT_GYRO_ROLL_TILT = 78,   /* i16 R  integrated roll (port 3), 0.1 degree */
+  CT_GYRO_PITCH_TILT = 80,  /* i16 R  integrated pitch (port 4), 0.1 degree */
+  CT_SERVO_REPLIES = 82,    /* u32 R  status packets from polled servos */
+  CT_FALLBACKS = 86,        /* u16 R  fallbacks since boot */
+  CT_BALANCE_HIP_ROLL = 88, /* i16 RW balance gain, 1/256 servo unit per 12-bit gyro count (balance.h) */
+  CT_BALANCE_KNEE = 90,     /* i16 RW */
+  CT_BALANCE_ANKLE_PITCH = 92, /* i16 RW */
+  CT_BALANCE_ANKLE_ROLL = 94,  /* i16 RW */
+  CT_TICK_CYCLES_WALK_MAX = 96, /* u32 R the most costly walking tick without PC requests (app.h) */
+  CT_RESERVED_FIRST = 100,  /* 100..127 R  0, for later fields */
+  CT_UPLOAD_DATA = 128,     /* u8[CT_UPLOAD_DATA_BYTES] W  the next bytes of the staged table; reads 0 */
+  CT_BYTES = 192,
 };
+
+#define CT_UPLOAD_DATA_BYTES 64u
 
 #define CT_NO_SAMPLE 0xFFFFu
 
@@ -45,6 +70,10 @@ enum ct_command {
   CT_COMMAND_NONE = 0,
   CT_COMMAND_WALK = 1, /* READY -> WALK, as the START button */
   CT_COMMAND_STOP = 2, /* WALK -> READY */
+  CT_COMMAND_UPLOAD_BEGIN = 3,  /* start staging a table in the inactive bank (READY or SAFE only) */
+  CT_COMMAND_UPLOAD_COMMIT = 4, /* verify the staged table and make it active */
+  CT_COMMAND_CLEAR_FAULTS = 5,  /* clear the fault log; SAFE -> BOOT. Refused during FALLBACK */
+  CT_COMMAND_FALLBACK = 6,      /* fall back now (cause FALLBACK_COMMAND), as an emergency stop */
 };
 
 #endif

@@ -8,12 +8,15 @@
 
 GAIT_STATIC_ASSERT(CT_BYTES <= DXL_PARAMS_MAX, "a READ of the whole table fits one status packet");
 GAIT_STATIC_ASSERT(CT_CONTROLLER_ID <= DXL_ID_MAX, "the controller ID is a valid Dynamixel ID");
-GAIT_STATIC_ASSERT(CT_GYRO_Y_CENTRE + 2 == CT_BYTES, "the last field ends the table");
+GAIT_STATIC_ASSERT(CT_UPLOAD_DATA + CT_UPLOAD_DATA_BYTES == CT_BYTES, "the upload window ends the table");
+GAIT_STATIC_ASSERT(CT_UPLOAD_DATA_BYTES % 2u == 0u, "a full window is whole half-words");
+GAIT_STATIC_ASSERT(CT_BALANCE_HIP_ROLL + 2 * BALANCE_GROUPS == CT_TICK_CYCLES_WALK_MAX, "four i16 gains, in group order");
 
 #define READ_PARAMS 2u      /* start address, length */
 #define WRITE_PARAMS_MIN 2u /* start address, at least one byte */
 #define PC_RX_CHUNK 32u
 #define NO_ERROR 0u
+#define GAIN_BYTES 2u /* each balance gain is an i16 */
 
 static void put_u16(uint8_t *table, unsigned address, uint32_t value) {
   table[address] = (uint8_t)(value & 0xFFu);
@@ -63,16 +66,62 @@ void controller_snapshot(const app_t *app, uint8_t *table) {
   const bool centred = app->gyro.status == GYRO_OK;
   put_u16(table, CT_GYRO_X_CENTRE, centred ? app->gyro.centre[0] : 0u);
   put_u16(table, CT_GYRO_Y_CENTRE, centred ? app->gyro.centre[1] : 0u);
+  table[CT_ACTIVE_BANK] = app->bank.active;
+  table[CT_UPLOAD_STATUS] = (uint8_t)app->bank.upload;
+  put_u32(table, CT_BANK_SEQUENCE, app->bank.sequence);
+  put_u16(table, CT_UPLOAD_BYTES, app->bank.staged_bytes);
+  table[CT_UPLOAD_TABLE_STATUS] = (uint8_t)app->bank.staged_table_status;
+  table[CT_UPLOAD_FLASH_ERROR] = (uint8_t)app->bank.flash_error;
+  put_u16(table, CT_FAULT_CAUSES, app->fault_log.causes);
+  put_u32(table, CT_FAULT_TICK, app->fault_log.tick);
+  table[CT_FAULT_STATE] = app->fault_log.state;
+  table[CT_FAULT_SERVO_ID] = app->fault_log.servo_id;
+  table[CT_FAULT_SERVO_ERROR] = app->fault_log.servo_error;
+  table[CT_SERVO_VOLTAGE] = app->monitor.voltage_dv;
+  put_u16(table, CT_GYRO_ROLL_TILT, (uint16_t)monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_ROLL));
+  put_u16(table, CT_GYRO_PITCH_TILT, (uint16_t)monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_PITCH));
+  put_u32(table, CT_SERVO_REPLIES, app->monitor.replies);
+  put_u16(table, CT_FALLBACKS, app->stats.fallbacks);
+  put_u32(table, CT_TICK_CYCLES_WALK_MAX, app->stats.tick_cycles_walk_max);
+  for (unsigned g = 0; g < BALANCE_GROUPS; ++g)
+    put_u16(table, CT_BALANCE_HIP_ROLL + GAIN_BYTES * g, (uint16_t)app->balance.gain[g]);
 }
 
-/* Applies a WRITE; all of it or, if any byte is not writable or a value is unknown, none of it. */
+/* A WRITE of whole gains inside the balance block: every value checked before any is applied. */
+static uint8_t write_gains(app_t *app, uint8_t address, const uint8_t *data, uint8_t length) {
+  const unsigned offset = (unsigned)(address - CT_BALANCE_HIP_ROLL);
+  const unsigned first = offset / GAIN_BYTES, count = length / GAIN_BYTES;
+  if (offset % GAIN_BYTES != 0u || length % GAIN_BYTES != 0u || first + count > BALANCE_GROUPS) return DXL_ERR_RANGE;
+  int16_t gains[BALANCE_GROUPS];
+  for (unsigned i = 0; i < count; ++i) {
+    gains[i] = (int16_t)dxl_word(data[GAIN_BYTES * i], data[GAIN_BYTES * i + 1u]);
+    if (gains[i] > BALANCE_GAIN_MAX || gains[i] < -BALANCE_GAIN_MAX) return DXL_ERR_RANGE;
+  }
+  for (unsigned i = 0; i < count; ++i) app->balance.gain[first + i] = gains[i];
+  return NO_ERROR;
+}
+
+/* An upload step that did not do what it was asked is a Range error; CT_UPLOAD_STATUS says why. */
+static uint8_t upload_error(bank_upload_status_t status, bank_upload_status_t wanted) {
+  return status == wanted ? NO_ERROR : DXL_ERR_RANGE;
+}
+
+/* Applies a WRITE; all of it or, if any byte is not writable or a value is unknown, none of it. Three
+ * things are writable: COMMAND, one byte; the balance gains, whole 16-bit values; and the upload window,
+ * which takes a chunk of the table being staged (up to CT_UPLOAD_DATA_BYTES, from its first address). */
 static uint8_t write_table(app_t *app, uint8_t address, const uint8_t *data, uint8_t length) {
-  for (uint8_t i = 0; i < length; ++i)
-    if ((unsigned)address + i != CT_COMMAND) return DXL_ERR_RANGE;
+  if (address == CT_UPLOAD_DATA && length <= CT_UPLOAD_DATA_BYTES)
+    return upload_error(app_upload_chunk(app, data, length), BANK_UPLOAD_STAGING);
+  if (address >= CT_BALANCE_HIP_ROLL && address < CT_RESERVED_FIRST) return write_gains(app, address, data, length);
+  if (address != CT_COMMAND || length != 1u) return DXL_ERR_RANGE;
   switch (data[0]) {
     case CT_COMMAND_NONE: return NO_ERROR;
     case CT_COMMAND_WALK: app_request_walk(app); return NO_ERROR;
     case CT_COMMAND_STOP: app_request_stop(app); return NO_ERROR;
+    case CT_COMMAND_UPLOAD_BEGIN: return upload_error(app_upload_begin(app), BANK_UPLOAD_STAGING);
+    case CT_COMMAND_UPLOAD_COMMIT: return upload_error(app_upload_commit(app), BANK_UPLOAD_COMMITTED);
+    case CT_COMMAND_CLEAR_FAULTS: return app_request_clear(app) ? NO_ERROR : DXL_ERR_RANGE;
+    case CT_COMMAND_FALLBACK: app_request_fallback(app); return NO_ERROR;
     default: return DXL_ERR_RANGE;
   }
 }

@@ -11,7 +11,9 @@
 static app_t app;
 
 int main(void) {
-  const app_config_t config = {.autostart = GAIT_FW_AUTOSTART != 0, .gyro_samples = GYRO_SAMPLES_DEFAULT};
+  /* The robot always watches its servos: servo_poll is off only for host runs without a bus. */
+  const app_config_t config = {
+      .autostart = GAIT_FW_AUTOSTART != 0, .gyro_samples = GYRO_SAMPLES_DEFAULT, .servo_poll = true};
   fw_run(&app, &config);
   /* Not reached on the CM-530: its tick never ends the run. */
   for (;;) {

@@ -25,17 +25,25 @@ void player_rewind(player_t *player) {
   gt_interp_init(&player->interp);
 }
 
-size_t player_frame(player_t *player) {
+void player_sample(player_t *player) {
+  if (player_has_table(player)) gt_interp_sample(&player->interp, &player->table, player->play_us, player->pos_q);
+}
+
+size_t player_encode(player_t *player) {
   const gt_table_t *table = &player->table;
   if (!player_has_table(player)) return 0;
-  gt_interp_sample(&player->interp, table, player->play_us, player->pos_q);
   for (uint8_t j = 0; j < table->joint_count; ++j) {
     uint16_t goal = gt_goal_position(player->pos_q[j]);
     player->goal[j * PLAYER_GOAL_BYTES] = dxl_lo(goal);
     player->goal[j * PLAYER_GOAL_BYTES + 1u] = dxl_hi(goal);
   }
-  return dxl_encode_sync_write(player->packet, sizeof player->packet, AX_GOAL_POSITION, PLAYER_GOAL_BYTES,
+  return dxl_encode_sync_write(player->packet, PLAYER_PACKET_BYTES_MAX, AX_GOAL_POSITION, PLAYER_GOAL_BYTES,
                                table->dxl_id, player->goal, table->joint_count);
+}
+
+size_t player_frame(player_t *player) {
+  player_sample(player);
+  return player_encode(player);
 }
 
 void player_advance(player_t *player, uint32_t us) {

@@ -23,6 +23,9 @@ extern "C" {
 #define PLAYER_SYNC_HEADER_BYTES 2u
 #define PLAYER_PACKET_BYTES_MAX \
   (DXL_OVERHEAD_BYTES + PLAYER_SYNC_HEADER_BYTES + GT_MAX_JOINTS * (1u + PLAYER_GOAL_BYTES))
+/* Room after the frame for one short packet the app sends in the same transmission (a servo status
+ * READ: DXL_OVERHEAD_BYTES + 2 parameters), so that the bus turns around once per tick. */
+#define PLAYER_TAIL_BYTES_MAX 16u
 
 typedef struct {
   gt_table_t table;   /* zeroed while no valid table is open */
@@ -30,7 +33,7 @@ typedef struct {
   uint32_t play_us;   /* time into the table of the next frame, always < duration for a looping table */
   int32_t pos_q[GT_MAX_JOINTS];
   uint8_t goal[GT_MAX_JOINTS * PLAYER_GOAL_BYTES];
-  uint8_t packet[PLAYER_PACKET_BYTES_MAX];
+  uint8_t packet[PLAYER_PACKET_BYTES_MAX + PLAYER_TAIL_BYTES_MAX];
 } player_t;
 
 /* Validates image with gt_table_open and rewinds. On failure the player holds no table, every frame
@@ -43,6 +46,12 @@ void player_rewind(player_t *player);
 /* Builds the SYNC_WRITE of the goal positions at the current play time into player->packet and
  * returns its length; 0 if no table is open. The play time does not move. */
 size_t player_frame(player_t *player);
+/* player_frame in two halves, so that the app can correct the positions (balance, ramps) between them:
+ * player_sample interpolates pos_q (Q4) at the current play time; player_encode turns pos_q into the
+ * SYNC_WRITE in player->packet, clamping each to the servo range, and returns its length (0 without a
+ * table). player_frame is player_sample then player_encode. */
+void player_sample(player_t *player);
+size_t player_encode(player_t *player);
 /* Moves the play time on by us: a looping table wraps, any other stops at its last key. */
 void player_advance(player_t *player, uint32_t us);
 /* True when a non-looping table has reached its last key (a looping one never ends). */

@@ -19,6 +19,17 @@ add_executable(test_firmware_core test_firmware_core.cpp)
 target_link_libraries(test_firmware_core PRIVATE gait_firmware_core gait_firmware_test_support GTest::gtest_main)
 gtest_discover_tests(test_firmware_core TEST_PREFIX "firmware.")
 
+add_executable(test_firmware_bank test_firmware_bank.cpp)
+target_link_libraries(test_firmware_bank PRIVATE gait_firmware_core gait_firmware_test_support GTest::gtest_main)
+gtest_discover_tests(test_firmware_bank TEST_PREFIX "firmware.")
+
+# READY, STOPPING and every fallback cause on the simulated AX-12A bus (host/simbus).
+if(TARGET gait_simbus)
+  add_executable(test_firmware_fallback test_firmware_fallback.cpp)
+  target_link_libraries(test_firmware_fallback PRIVATE gait_firmware_core gait_firmware_test_support gait_simbus GTest::gtest_main)
+  gtest_discover_tests(test_firmware_fallback TEST_PREFIX "firmware.")
+endif()
+
 add_executable(test_gaitfw_posix test_gaitfw_posix.cpp)
 target_link_libraries(test_gaitfw_posix PRIVATE gait_firmware_test_support GTest::gtest_main)
 target_compile_definitions(test_gaitfw_posix PRIVATE "GAITFW_POSIX=\"$<TARGET_FILE:gaitfw-posix>\"")
@@ -35,8 +46,9 @@ if(NOT GAIT_QEMU_SYSTEM_ARM)
   set(qemu_binary "")
 endif()
 add_executable(test_firmware_qemu test_firmware_qemu.cpp)
-# gait_firmware_core only for the headers (control table, states, status bits) the test decodes with.
-target_link_libraries(test_firmware_qemu PRIVATE gait_firmware_core gait_firmware_test_support GTest::gtest_main)
+# gait_firmware_core only for the headers (control table, states, status bits) the test decodes with;
+# gait_simbus answers the firmware's servo polls on USART1.
+target_link_libraries(test_firmware_qemu PRIVATE gait_firmware_core gait_firmware_test_support gait_simbus GTest::gtest_main)
 add_test(NAME firmware.FirmwareQemu.StreamsItsCompiledInTableAtTheConfiguredRate COMMAND test_firmware_qemu)
 set_tests_properties(firmware.FirmwareQemu.StreamsItsCompiledInTableAtTheConfiguredRate PROPERTIES
   ENVIRONMENT "GAIT_QEMU=${qemu_binary};GAIT_FIRMWARE_ELF=${GAIT_FIRMWARE_DIR}/gait_firmware.elf;GAIT_BOOT_STUB_ELF=${GAIT_FIRMWARE_DIR}/gait_boot_stub.elf"

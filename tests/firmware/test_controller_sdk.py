@@ -10,7 +10,13 @@ import time
 import tty
 
 import pytest
+import dynamixel_sdk.port_handler
 from dynamixel_sdk import COMM_RX_TIMEOUT, COMM_SUCCESS, PacketHandler, PortHandler
+
+# The SDK waits 2 x LATENCY_TIMER (16 ms, an FTDI adapter's latency) + 2 ms for a reply, about 35 ms. The
+# firmware answers at its next tick (8 ms), but on a loaded test host gaitfw-posix may not be scheduled
+# that soon. The protocol and the client's code stay as they are; only the client's patience grows.
+dynamixel_sdk.port_handler.LATENCY_TIMER = 100
 
 GAITFW = os.environ["GAITFW_POSIX"]
 TABLE = os.environ["GAIT_SAMPLE_TABLE"]
@@ -34,6 +40,8 @@ CT = header_constants(HEADER, "CT_")
 ID = CT["CT_CONTROLLER_ID"]
 STATES = header_constants(APP_HEADER, "APP_STATE_")
 STATE_READY, STATE_WALK = STATES["APP_STATE_READY"], STATES["APP_STATE_WALK"]
+STATE_STOPPING = STATES["APP_STATE_STOPPING"]
+CYCLE_S = 1.0  # the sample table's loop: a stop finishes it
 
 
 @pytest.fixture
@@ -78,7 +86,8 @@ def test_identity_fields_read_back(link):
 
 
 def test_walk_and_stop_commands(link):
-    """WRITE of COMMAND walks and stops the robot; READY does not stream, WALK does."""
+    """WRITE of COMMAND walks and stops the robot; READY does not stream, WALK does, and a stop plays on
+    (STOPPING) to the end of the cycle before READY."""
     port, packets = link
     assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_READY, COMM_SUCCESS, 0)
     assert packets.read4ByteTxRx(port, ID, CT["CT_FRAMES"])[0] == 0
@@ -87,7 +96,13 @@ def test_walk_and_stop_commands(link):
     time.sleep(0.1)
     assert packets.read4ByteTxRx(port, ID, CT["CT_FRAMES"])[0] > 0
     assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_STOP"]) == (COMM_SUCCESS, 0)
-    assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_READY, COMM_SUCCESS, 0)
+    assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_STOPPING, COMM_SUCCESS, 0)
+    deadline = time.monotonic() + 2 * CYCLE_S
+    state = STATE_STOPPING
+    while state == STATE_STOPPING and time.monotonic() < deadline:
+        time.sleep(0.05)
+        state = packets.read1ByteTxRx(port, ID, CT["CT_STATE"])[0]
+    assert state == STATE_READY
 
 
 def test_bad_requests_get_error_bits(link):
@@ -100,3 +115,26 @@ def test_bad_requests_get_error_bits(link):
     assert packets.factoryReset(port, ID) == (COMM_SUCCESS, ERR_INSTRUCTION)  # not a controller instruction
     assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_READY, COMM_SUCCESS, 0)
     assert packets.ping(port, 1)[1] == COMM_RX_TIMEOUT
+
+
+def test_table_upload_through_the_sdk(link):
+    """A table goes up with plain SDK WRITEs into the upload window and a commit: the new bank becomes
+    active with sequence 1; a corrupted copy is refused with a Range error and changes nothing."""
+    port, packets = link
+    image = open(TABLE, "rb").read()
+    window, data = CT["CT_UPLOAD_DATA_BYTES"], CT["CT_UPLOAD_DATA"]
+
+    def upload(blob):
+        assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_UPLOAD_BEGIN"]) == (COMM_SUCCESS, 0)
+        for at in range(0, len(blob), window):
+            assert packets.writeTxRx(port, ID, data, len(blob[at:at + window]), list(blob[at:at + window])) == (COMM_SUCCESS, 0)
+        return packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_UPLOAD_COMMIT"])
+
+    corrupted = bytearray(image)
+    corrupted[100] ^= 0x01
+    assert upload(bytes(corrupted)) == (COMM_SUCCESS, ERR_RANGE)
+    assert packets.read1ByteTxRx(port, ID, CT["CT_ACTIVE_BANK"]) == (0, COMM_SUCCESS, 0)
+    assert upload(image) == (COMM_SUCCESS, 0)
+    assert packets.read1ByteTxRx(port, ID, CT["CT_ACTIVE_BANK"]) == (1, COMM_SUCCESS, 0)
+    assert packets.read4ByteTxRx(port, ID, CT["CT_BANK_SEQUENCE"]) == (1, COMM_SUCCESS, 0)
+    assert packets.read2ByteTxRx(port, ID, CT["CT_UPLOAD_BYTES"]) == (len(image), COMM_SUCCESS, 0)

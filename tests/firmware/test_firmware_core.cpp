@@ -63,6 +63,15 @@ class FirmwareCore : public ::testing::Test {
 
   // One pass of the real loop: wait for the tick (advancing virtual time), then run it.
   void step() { app_tick(&app, board_tick_wait()); }
+  // Ticks until the app is in `state`, at most `limit` ticks; returns the ticks taken (limit if never).
+  int tick_until(app_state_t state, int limit) {
+    int n = 0;
+    while (app.state != state && n < limit) {
+      app_tick(&app, 1);
+      ++n;
+    }
+    return n;
+  }
 
   // Decodes the packet sent last and checks it against the reference interpolation at t_us.
   void expect_frame_at(const std::vector<uint8_t> &image, uint32_t t_us, const char *where) {
@@ -155,9 +164,11 @@ TEST_F(FirmwareCore, StartHeldAtBootIsNotAPressThenTogglesWalking) {
 
   board_posix_set_buttons(0);
   app_tick(&app, 1);
-  board_posix_set_buttons(BOARD_BUTTON_START); // press again: stop
+  board_posix_set_buttons(BOARD_BUTTON_START); // press again: stop, at the end of the cycle
   app_tick(&app, 1);
-  EXPECT_EQ(app.state, APP_STATE_READY);
+  EXPECT_EQ(app.state, APP_STATE_STOPPING);
+  EXPECT_LT(tick_until(APP_STATE_READY, 200), 200);
+  expect_frame_at(image, 0, "the last frame of a stop is the table's first key");
   const size_t frames = bus.sent.size();
   for (int i = 0; i < 5; ++i) app_tick(&app, 1);
   EXPECT_EQ(bus.sent.size(), frames);
@@ -185,7 +196,8 @@ TEST_F(FirmwareCore, WalkingAgainStartsFromTheFirstKey) {
   for (int i = 0; i < 17; ++i) app_tick(&app, 1);
   app_request_stop(&app);
   app_tick(&app, 1);
-  EXPECT_EQ(app.state, APP_STATE_READY);
+  EXPECT_EQ(app.state, APP_STATE_STOPPING);
+  EXPECT_LT(tick_until(APP_STATE_READY, 200), 200);
   app_request_walk(&app);
   app_tick(&app, 1);
   EXPECT_EQ(app.state, APP_STATE_WALK);
@@ -239,21 +251,29 @@ TEST_F(FirmwareCore, FwRunTicksAtTheTablePeriodUntilTheLimit) {
   expect_frame_at(image, 49 * 4000, "last tick");
 }
 
-// Protects the transition table: SAFE is absorbing, WALK is reached only from READY, and BOOT leaves only
-// on a table verdict.
-TEST(AppTransitions, SafeAbsorbsAndWalkNeedsReady) {
+// Protects the transition table: SAFE leaves only on a cleared fault log (back to BOOT, which checks the
+// table again), FALLBACK only on its own completion, WALK is reached only from READY or by resuming a
+// STOPPING, a fault takes every moving state to FALLBACK, and BOOT leaves only on a table verdict or a
+// fault.
+TEST(AppTransitions, SafeAndFallbackHoldAndWalkNeedsReady) {
   for (int e = 0; e < APP_EVENT_COUNT; ++e) {
     auto event = static_cast<app_event_t>(e);
-    EXPECT_EQ(app_next_state(APP_STATE_SAFE, event), APP_STATE_SAFE);
-    if (event != APP_EVENT_TABLE_OK && event != APP_EVENT_TABLE_BAD)
+    EXPECT_EQ(app_next_state(APP_STATE_SAFE, event), event == APP_EVENT_CLEAR ? APP_STATE_BOOT : APP_STATE_SAFE);
+    EXPECT_EQ(app_next_state(APP_STATE_FALLBACK, event),
+              event == APP_EVENT_CROUCHED ? APP_STATE_SAFE : APP_STATE_FALLBACK);
+    if (event != APP_EVENT_TABLE_OK && event != APP_EVENT_TABLE_BAD && event != APP_EVENT_FAULT)
       EXPECT_EQ(app_next_state(APP_STATE_BOOT, event), APP_STATE_BOOT);
   }
   for (int s = 0; s < APP_STATE_COUNT; ++s) {
     auto state = static_cast<app_state_t>(s);
-    if (state != APP_STATE_READY && state != APP_STATE_WALK)
+    if (state != APP_STATE_READY && state != APP_STATE_WALK && state != APP_STATE_STOPPING)
       EXPECT_NE(app_next_state(state, APP_EVENT_WALK), APP_STATE_WALK) << app_state_name(state);
+    if (state != APP_STATE_SAFE)
+      EXPECT_EQ(app_next_state(state, APP_EVENT_FAULT), APP_STATE_FALLBACK) << app_state_name(state);
     EXPECT_STRNE(app_state_name(state), "?");
   }
+  EXPECT_EQ(app_next_state(APP_STATE_WALK, APP_EVENT_STOP), APP_STATE_STOPPING);
+  EXPECT_EQ(app_next_state(APP_STATE_STOPPING, APP_EVENT_TABLE_END), APP_STATE_READY);
   EXPECT_EQ(app_next_state(APP_STATE_COUNT, APP_EVENT_WALK), APP_STATE_SAFE); // out of range is safe
 }
 
@@ -335,7 +355,8 @@ TEST_F(FirmwareCore, ControllerWriteCommandWalksAndStops) {
   expect_frame_at(image, 0, "first frame after WALK");
   pc_request(DXL_BROADCAST_ID, DXL_INST_WRITE, {CT_COMMAND, CT_COMMAND_STOP}); // broadcast: no reply
   app_tick(&app, 1);
-  EXPECT_EQ(app.state, APP_STATE_READY);
+  EXPECT_EQ(app.state, APP_STATE_STOPPING);
+  EXPECT_LT(tick_until(APP_STATE_READY, 200), 200);
   ASSERT_EQ(pc.sent.size(), 1u);
   EXPECT_EQ(pc.sent[0], status(0));
 }

@@ -2,7 +2,8 @@
 // the ROBOTIS bootloader, on Debian's qemu-system-arm (machine stm32vldiscovery). Its USART1 (serial0,
 // the Dynamixel bus) and USART3 (serial2, the PC link) go to Unix sockets. The test talks the controller
 // protocol on the PC link, commands WALK, and checks the Dynamixel stream against the table compiled
-// into the image's bank 0, read back out of the ELF itself.
+// into the image's bank 0, read back out of the ELF itself. The Dynamixel socket is served by the
+// simulated AX-12A bus (host/simbus), which answers the firmware's status polls as the servos would.
 //
 // Emulator facts this relies on (QEMU 7.2): RCC is not modelled, so every ready flag reads 0 and the
 // firmware's clock set-up takes its fallbacks, ending on HSI at 8 MHz as far as it can tell; SysTick
@@ -17,8 +18,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,6 +37,7 @@
 #include "board.h"
 #include "control_table.h"
 #include "firmware_test_support.h"
+#include "gait/simbus/bus.hpp"
 
 namespace {
 
@@ -46,8 +53,10 @@ constexpr int kBootPings = 50;
 constexpr int kQuietBeforeWalkMs = 300;   // READY must not stream
 constexpr uint32_t kMaxTickGap = 8;                // a frame may skip this many ticks after a stall
 // Host load can only make the emulated clock lag (a descheduled QEMU delivers one late SysTick for several
-// periods), so the window is lopsided; a wrong clock belief would be off by a factor of 3 or 9.
-constexpr double kTickFastest = 0.85, kTickSlowest = 1.5;
+// periods), so the window is lopsided; a wrong clock belief would be off by a factor of 3 or 9. The slow
+// side allows 2x: with the simulated servos answering from a thread, a loaded host (load average 8 on
+// 2 cores was seen) lagged by up to 1.6x.
+constexpr double kTickFastest = 0.85, kTickSlowest = 2.0;
 
 std::string env(const char *name) {
   const char *value = std::getenv(name);
@@ -140,20 +149,78 @@ std::vector<uint8_t> transact(int fd, uint8_t instruction, const std::vector<uin
   return {};
 }
 
-uint32_t ct_u16(const std::vector<uint8_t> &status, unsigned address) {
-  return status[DXL_PREFIX_BYTES + address] | (status[DXL_PREFIX_BYTES + address + 1] << 8);
-}
-
 struct TimedPacket {
   std::vector<uint8_t> bytes;
   double t_s;
 };
 
+// The simulated AX-12A bus on QEMU's USART1: a thread feeds every byte the firmware sends to a
+// gait::simbus::Bus holding the table's servos and writes their status packets straight back, as the
+// half-duplex line would, and keeps each SYNC_WRITE frame with its arrival time.
+class ServedBus {
+ public:
+  ServedBus(int fd, const gt_table_t &table)
+      : fd_(fd), bus_(std::vector<uint8_t>(table.dxl_id, table.dxl_id + table.joint_count)),
+        start_(std::chrono::steady_clock::now()), thread_([this] { run(); }) {}
+  ~ServedBus() { stop(); }
+  void stop() {
+    if (running_.exchange(false)) thread_.join();
+  }
+  size_t frame_count() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return frames_.size();
+  }
+  std::vector<TimedPacket> frames_since(size_t from) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::vector<TimedPacket>(frames_.begin() + static_cast<long>(std::min(from, frames_.size())), frames_.end());
+  }
+  size_t reads() { return reads_.load(); }
+  unsigned bad() { return bad_.load(); }
+
+ private:
+  void run() {
+    while (running_.load()) {
+      struct pollfd pfd = {fd_, POLLIN, 0};
+      if (poll(&pfd, 1, 20) <= 0) continue;
+      uint8_t buf[512];
+      ssize_t n = read(fd_, buf, sizeof buf);
+      if (n <= 0) break;
+      const double t_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      std::vector<std::vector<uint8_t>> got;
+      splitter_.feed(buf, static_cast<size_t>(n), &got);
+      bad_.store(splitter_.bad);
+      std::vector<uint8_t> replies = gait::simbus::Bus::wire_bytes(bus_.feed(buf, static_cast<size_t>(n)));
+      if (!replies.empty()) (void)!write(fd_, replies.data(), replies.size());
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto &p : got) {
+        if (p[4] == DXL_INST_SYNC_WRITE) frames_.push_back({std::move(p), t_s});
+        else if (p[4] == DXL_INST_READ) reads_++;
+      }
+    }
+  }
+
+  int fd_;
+  gait::simbus::Bus bus_;
+  fwtest::PacketSplitter splitter_;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mutex_;
+  std::vector<TimedPacket> frames_;
+  std::atomic<size_t> reads_{0};
+  std::atomic<unsigned> bad_{0};
+  std::atomic<bool> running_{true};
+  std::thread thread_; // last: starts once everything it uses exists
+};
+
+uint32_t ct_u16(const std::vector<uint8_t> &status, unsigned address) {
+  return status[DXL_PREFIX_BYTES + address] | (status[DXL_PREFIX_BYTES + address + 1] << 8);
+}
+
 // Protects the whole CM-530 path in the emulator: the unmodified image boots behind the bootloader
 // stand-in, survives the missing RCC by falling back to HSI, and streams valid SYNC_WRITE frames of its
 // compiled-in table, one per tick from the first key on, at the tick rate its clock belief implies. On
-// the way it answers the controller protocol, and notices the missing gyro (QEMU's ADC never converts)
-// and runs without balance.
+// the way it answers the controller protocol, polls the servos on the simulated bus, moves from where
+// they are to the table's first key and then holds still, and notices the missing gyro (QEMU's ADC never
+// converts) and runs without balance.
 TEST(FirmwareQemu, StreamsItsCompiledInTableAtTheConfiguredRate) {
   const std::string qemu = env("GAIT_QEMU"), elf_path = env("GAIT_FIRMWARE_ELF"), stub = env("GAIT_BOOT_STUB_ELF");
   if (!file_exists(qemu) || access(qemu.c_str(), X_OK) != 0)
@@ -177,18 +244,28 @@ TEST(FirmwareQemu, StreamsItsCompiledInTableAtTheConfiguredRate) {
   const std::string dir = fwtest::make_temp_dir();
   ASSERT_FALSE(dir.empty());
   const std::string dxl_sock = dir + "/usart1.sock", pc_sock = dir + "/usart3.sock", log = dir + "/qemu.log";
+  std::vector<std::string> qemu_argv = {
+      qemu, "-M", "stm32vldiscovery", "-nodefaults", "-display", "none", "-monitor", "none",
+      "-chardev", "socket,id=dxl,path=" + dxl_sock + ",server=on,wait=on",
+      "-chardev", "socket,id=pc,path=" + pc_sock + ",server=on,wait=on",
+      "-serial", "chardev:dxl", "-serial", "null", "-serial", "chardev:pc",
+      "-kernel", stub, "-device", "loader,file=" + elf_path};
+  // GAIT_QEMU_ICOUNT=0 runs one instruction per virtual nanosecond, so the firmware's TICK_CYCLES (24 MHz
+  // SysTick counts) measure instructions: x 1000 / 24. The tick-rate checks below then do not hold.
+  const std::string icount = env("GAIT_QEMU_ICOUNT");
+  if (!icount.empty()) {
+    qemu_argv.push_back("-icount");
+    qemu_argv.push_back("shift=" + icount);
+  }
   // wait=on: QEMU starts the machine only once both sockets have a client, so no byte is lost.
-  const int pid = fwtest::spawn_process(
-      {qemu, "-M", "stm32vldiscovery", "-nodefaults", "-display", "none", "-monitor", "none",
-       "-chardev", "socket,id=dxl,path=" + dxl_sock + ",server=on,wait=on",
-       "-chardev", "socket,id=pc,path=" + pc_sock + ",server=on,wait=on",
-       "-serial", "chardev:dxl", "-serial", "null", "-serial", "chardev:pc",
-       "-kernel", stub, "-device", "loader,file=" + elf_path},
-      log);
+  const int pid = fwtest::spawn_process(qemu_argv, log);
   ASSERT_GT(pid, 0);
   const int fd = connect_unix(dxl_sock, kConnectTimeoutMs);
   const int pc = fd >= 0 ? connect_unix(pc_sock, kConnectTimeoutMs) : -1;
+  std::unique_ptr<ServedBus> servos;
+  if (fd >= 0) servos = std::make_unique<ServedBus>(fd, table);
   auto stop_qemu = [&] {
+    if (servos) servos->stop();
     if (fd >= 0) close(fd);
     if (pc >= 0) close(pc);
     kill(pid, SIGTERM);
@@ -209,8 +286,17 @@ TEST(FirmwareQemu, StreamsItsCompiledInTableAtTheConfiguredRate) {
   do state = transact(pc, DXL_INST_READ, {CT_STATE, 1});
   while (state.size() == DXL_OVERHEAD_BYTES + 1u && state[DXL_PREFIX_BYTES] == APP_STATE_CALIBRATE &&
          std::chrono::steady_clock::now() < ready_by);
+  // READY moves from the servos' present positions to the first key, then holds: no more frames.
+  bool quiet = false;
+  size_t ready_frames = 0;
+  const auto posed_by = std::chrono::steady_clock::now() + std::chrono::milliseconds(kBootTimeoutMs);
+  while (!quiet && std::chrono::steady_clock::now() < posed_by) {
+    ready_frames = servos->frame_count();
+    usleep(kQuietBeforeWalkMs * 1000);
+    quiet = servos->frame_count() == ready_frames;
+  }
   std::vector<uint8_t> table_read = transact(pc, DXL_INST_READ, {0, CT_BYTES});
-  const auto early = read_packets(fd, &ignored, 1, kQuietBeforeWalkMs);
+  const size_t walk_from = servos->frame_count();
   std::vector<uint8_t> walk = transact(pc, DXL_INST_WRITE, {CT_COMMAND, CT_COMMAND_WALK});
   if (ping.empty() || table_read.empty() || walk.empty()) stop_qemu();
   ASSERT_EQ(ping, (std::vector<uint8_t>{0xFF, 0xFF, CT_CONTROLLER_ID, 2, 0, 0x35})) << "PING reply";
@@ -226,30 +312,42 @@ TEST(FirmwareQemu, StreamsItsCompiledInTableAtTheConfiguredRate) {
   EXPECT_EQ(ct_u16(table_read, CT_GYRO_Y_RAW), CT_NO_SAMPLE);
   EXPECT_EQ(table_read[DXL_PREFIX_BYTES + CT_GYRO_STATUS], GYRO_ABSENT) << "calibration must notice the missing gyro";
   EXPECT_TRUE(ct_u16(table_read, CT_FAULTS) & APP_FAULT_NO_BALANCE) << "and flag that the robot walks without balance";
-  EXPECT_TRUE(early.empty()) << "the firmware streamed before it was told to walk";
+  EXPECT_TRUE(quiet) << "the firmware kept streaming in READY";
+  if (ready_frames > 0) {
+    fwtest::Frame posed;
+    ASSERT_EQ(fwtest::decode_sync_write(servos->frames_since(ready_frames - 1).front().bytes, &posed), "");
+    EXPECT_EQ(posed.goals, fwtest::reference_goals(image, 0)) << "READY did not end on the first key";
+  }
+  EXPECT_GT(servos->reads(), 0u) << "no servo status polls";
+  EXPECT_GT(rd32(table_read, DXL_PREFIX_BYTES + CT_SERVO_REPLIES), 0u) << "the firmware heard no servo";
+  EXPECT_EQ(ct_u16(table_read, CT_FAULT_CAUSES), 0u) << "a fallback cause on the simulated bus";
   EXPECT_EQ(walk, (std::vector<uint8_t>{0xFF, 0xFF, CT_CONTROLLER_ID, 2, 0, 0x35})) << "WRITE COMMAND=WALK reply";
 
   std::vector<TimedPacket> packets;
-  fwtest::PacketSplitter splitter;
-  const auto start = std::chrono::steady_clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  while (packets.size() < kPacketsWanted && seconds() * 1000 < kRunTimeoutMs) {
-    struct pollfd pfd = {fd, POLLIN, 0};
-    if (poll(&pfd, 1, 100) <= 0) continue;
-    uint8_t buf[512];
-    ssize_t n = read(fd, buf, sizeof buf);
-    if (n <= 0) break;
-    std::vector<std::vector<uint8_t>> got;
-    splitter.feed(buf, static_cast<size_t>(n), &got);
-    const double now = seconds();
-    for (auto &p : got) packets.push_back({std::move(p), now});
+  const auto run_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kRunTimeoutMs);
+  while (packets.size() < kPacketsWanted && std::chrono::steady_clock::now() < run_until) {
+    usleep(100000);
+    packets = servos->frames_since(walk_from);
   }
+  if (packets.size() > kPacketsWanted) packets.resize(kPacketsWanted);
   std::vector<uint8_t> after = transact(pc, DXL_INST_READ, {CT_STATE, 1});
+  std::vector<uint8_t> cost = transact(pc, DXL_INST_READ, {CT_TICK_CYCLES_WALK_MAX, 4});
+  if (cost.size() == DXL_OVERHEAD_BYTES + 4u)
+    std::printf("qemu: costliest walking tick %u SysTick counts\n", rd32(cost, DXL_PREFIX_BYTES));
+  // TICK_CYCLES_LAST as a READ finds it is the tick before the one that handles the READ: usually a
+  // plain walking tick. The smallest of a few is the cost of a tick without a segment entry.
+  uint32_t plain = UINT32_MAX;
+  for (int i = 0; i < 10; ++i) {
+    std::vector<uint8_t> last = transact(pc, DXL_INST_READ, {CT_TICK_CYCLES_LAST, 4});
+    if (last.size() == DXL_OVERHEAD_BYTES + 4u) plain = std::min(plain, rd32(last, DXL_PREFIX_BYTES));
+    usleep(20000);
+  }
+  std::printf("qemu: plain walking tick %u SysTick counts\n", plain);
   stop_qemu();
   ASSERT_EQ(packets.size(), kPacketsWanted) << "the firmware did not stream after WALK; see " << log;
   ASSERT_EQ(after.size(), DXL_OVERHEAD_BYTES + 1u);
   EXPECT_EQ(after[DXL_PREFIX_BYTES], APP_STATE_WALK);
-  EXPECT_EQ(splitter.bad, 0u) << "frames with a bad checksum or length on the bus";
+  EXPECT_EQ(servos->bad(), 0u) << "frames with a bad checksum or length on the bus";
 
   // Each frame is the table at some tick k; k starts at 0 and rises by 1, or a little more after a stall.
   std::vector<uint32_t> tick_of(packets.size());

@@ -23,8 +23,12 @@ typedef struct {
 typedef struct {
   port_t dxl;
   port_t pc;
-  uint8_t bank[GT_TABLE_BYTES_MAX]; /* stands in for the flash bank */
-  size_t bank_bytes;
+  uint8_t flash[BOARD_BANK_COUNT][BOARD_BANK_BYTES]; /* stands in for the two flash banks */
+  uint32_t flash_budget;     /* half-words that may still be programmed before power is lost */
+  bool flash_budget_set;
+  uint32_t flash_programmed; /* half-words programmed since board_posix_reset */
+  uint32_t flash_erases;
+  uint32_t flash_refused;    /* calls refused for an address outside the banks */
   uint32_t tick_period_us;
   uint32_t tick_limit;
   uint32_t ticks;
@@ -45,6 +49,7 @@ static volatile sig_atomic_t stop_requested;
 
 void board_posix_reset(void) {
   memset(&board, 0, sizeof board);
+  memset(board.flash, 0xFF, sizeof board.flash); /* erased, as a new chip */
   stop_requested = 0;
 }
 
@@ -57,12 +62,24 @@ void board_posix_set_pc_hooks(board_posix_tx_fn tx, board_posix_rx_fn rx, void *
 }
 
 bool board_posix_set_table(const uint8_t *image, size_t bytes) {
-  board.bank_bytes = 0;
-  if (bytes > sizeof board.bank) return false;
-  if (bytes > 0) memcpy(board.bank, image, bytes);
-  board.bank_bytes = bytes;
+  /* The compiled-in table: bank 0 without a header, as the CM-530 image has it. */
+  memset(board.flash[0], 0xFF, sizeof board.flash[0]);
+  if (bytes > BOARD_BANK_TABLE_BYTES) return false;
+  if (bytes > 0) memcpy(board.flash[0], image, bytes);
   return true;
 }
+
+void board_posix_flash_power_loss_after(uint32_t halfwords) {
+  board.flash_budget = halfwords;
+  board.flash_budget_set = true;
+}
+
+void board_posix_flash_power_restore(void) { board.flash_budget_set = false; }
+bool board_posix_flash_power_lost(void) { return board.flash_budget_set && board.flash_budget == 0; }
+uint32_t board_posix_flash_programmed(void) { return board.flash_programmed; }
+uint32_t board_posix_flash_erases(void) { return board.flash_erases; }
+uint32_t board_posix_flash_refused(void) { return board.flash_refused; }
+uint8_t *board_posix_flash_bank(uint8_t bank) { return bank < BOARD_BANK_COUNT ? board.flash[bank] : NULL; }
 
 void board_posix_set_tick_limit(uint32_t ticks) { board.tick_limit = ticks; }
 void board_posix_set_realtime(bool realtime) { board.realtime = realtime; }
@@ -184,7 +201,33 @@ bool board_adc_read(board_adc_t channel, uint16_t *raw12) {
 
 void board_watchdog_kick(void) { board.kicks++; }
 
-const uint8_t *board_table_image(size_t *bytes) {
-  *bytes = board.bank_bytes;
-  return board.bank_bytes > 0 ? board.bank : NULL;
+const uint8_t *board_flash_bank(uint8_t bank) { return bank < BOARD_BANK_COUNT ? board.flash[bank] : NULL; }
+
+/* The same checks as the CM-530's: a bank that exists, an offset inside it, the alignment. */
+static bool flash_address_ok(uint8_t bank, uint32_t offset, uint32_t alignment) {
+  bool ok = bank < BOARD_BANK_COUNT && offset < BOARD_BANK_BYTES && offset % alignment == 0u;
+  if (!ok) board.flash_refused++;
+  return ok;
+}
+
+board_flash_result_t board_flash_erase_page(uint8_t bank, uint32_t offset) {
+  if (!flash_address_ok(bank, offset, BOARD_FLASH_PAGE_BYTES)) return BOARD_FLASH_ERR_ADDRESS;
+  /* A chip without power finishes nothing; the firmware sees a busy flag that never clears. */
+  if (board_posix_flash_power_lost()) return BOARD_FLASH_ERR_TIMEOUT;
+  memset(&board.flash[bank][offset], 0xFF, BOARD_FLASH_PAGE_BYTES);
+  board.flash_erases++;
+  return BOARD_FLASH_OK;
+}
+
+board_flash_result_t board_flash_program(uint8_t bank, uint32_t offset, uint16_t value) {
+  if (!flash_address_ok(bank, offset, sizeof value)) return BOARD_FLASH_ERR_ADDRESS;
+  if (board_posix_flash_power_lost()) return BOARD_FLASH_ERR_TIMEOUT;
+  uint8_t *at = &board.flash[bank][offset];
+  /* As FLASH_SR.PGERR: a half-word that is not erased cannot be programmed (except to zero). */
+  if ((at[0] != 0xFFu || at[1] != 0xFFu) && value != 0u) return BOARD_FLASH_ERR_PROGRAM;
+  at[0] = (uint8_t)(value & 0xFFu);
+  at[1] = (uint8_t)(value >> 8);
+  board.flash_programmed++;
+  if (board.flash_budget_set) board.flash_budget--;
+  return BOARD_FLASH_OK;
 }

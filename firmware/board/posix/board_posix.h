@@ -33,9 +33,23 @@ void board_posix_set_dxl_hooks(board_posix_tx_fn tx, board_posix_rx_fn rx, void 
 /* Installs the PC port's hooks. */
 void board_posix_set_pc_hooks(board_posix_tx_fn tx, board_posix_rx_fn rx, void *ctx);
 
-/* Copies a table image into the stand-in flash bank (GT_TABLE_BYTES_MAX bytes); bytes 0 empties it.
- * Returns false, leaving the bank empty, if the image does not fit. */
+/* Copies a table image into flash bank 0 without a bank header, as the CM-530 image holds its
+ * compiled-in table; bytes 0 leaves bank 0 erased. Bank 1 is left as it is. Returns false, leaving
+ * bank 0 erased, if the image is larger than BOARD_BANK_TABLE_BYTES. */
 bool board_posix_set_table(const uint8_t *image, size_t bytes);
+
+/* Power loss during flash writes: after `halfwords` more half-words are programmed, every erase and
+ * program fails (BOARD_FLASH_ERR_TIMEOUT) and changes nothing, until board_posix_flash_power_restore.
+ * What was programmed stays, so a test "reboots" with board_init + app_init and sees the banks as a
+ * CM-530 would after its supply came back. */
+void board_posix_flash_power_loss_after(uint32_t halfwords);
+void board_posix_flash_power_restore(void);
+bool board_posix_flash_power_lost(void);
+/* Flash statistics since board_posix_reset, and the banks themselves, for tests to inspect or corrupt. */
+uint32_t board_posix_flash_programmed(void);
+uint32_t board_posix_flash_erases(void);
+uint32_t board_posix_flash_refused(void); /* calls refused for an address outside the banks */
+uint8_t *board_posix_flash_bank(uint8_t bank);
 
 /* board_tick_wait() returns 0 after this many ticks (0: no limit). */
 void board_posix_set_tick_limit(uint32_t ticks);

@@ -33,7 +33,7 @@ typedef struct {
 static void usage(FILE *out) {
   fprintf(out,
           "usage: " PROGRAM " --table FILE [--dxl PATH | --dxl-fd N] [--pc PATH | --pc-fd N] [--ticks N]\n"
-          "                    [--realtime] [--no-autostart] [--quiet]\n"
+          "                    [--realtime] [--no-autostart] [--servo-poll] [--quiet]\n"
           "Runs the CM-530 firmware core (table player, app state machine, controller protocol) as a host\n"
           "process.\n"
           "  --table FILE    gait table image standing in for the flash bank (required)\n"
@@ -45,6 +45,9 @@ static void usage(FILE *out) {
           "  --ticks N       stop after N control ticks; time is virtual (no sleeping) unless --realtime\n"
           "  --realtime      tick at the table's rate on the wall clock (the default without --ticks)\n"
           "  --no-autostart  stay READY until a WALK command on the PC link (default: walk after boot)\n"
+          "  --servo-poll    poll the servos' status as the CM-530 does (one READ per tick): servos that\n"
+          "                  do not answer make the robot fall back. Off by default, for capture files\n"
+          "                  and buses without servos; use it against gait-simbus\n"
           "  --quiet         no summary line on exit\n"
           "Without --ticks it runs until SIGINT or SIGTERM.\n");
 }
@@ -172,7 +175,7 @@ static bool parse_ticks(const char *text, uint32_t *ticks) {
 int main(int argc, char **argv) {
   const char *table_path = NULL, *dxl_path = NULL, *pc_path = NULL, *dxl_fd = NULL, *pc_fd = NULL;
   uint32_t ticks = 0;
-  bool realtime = false, quiet = false, autostart = true;
+  bool realtime = false, quiet = false, autostart = true, servo_poll = false;
   for (int i = 1; i < argc; ++i) {
     const char *arg = argv[i];
     bool has_value = i + 1 < argc;
@@ -198,6 +201,8 @@ int main(int argc, char **argv) {
       }
     } else if (strcmp(arg, "--realtime") == 0) {
       realtime = true;
+    } else if (strcmp(arg, "--servo-poll") == 0) {
+      servo_poll = true;
     } else if (strcmp(arg, "--quiet") == 0) {
       quiet = true;
     } else {
@@ -236,7 +241,7 @@ int main(int argc, char **argv) {
 
   static app_t app;
   /* A host process has no gyro: calibration is skipped, and the robot walks without balance. */
-  const app_config_t config = {.autostart = autostart, .gyro_samples = 0};
+  const app_config_t config = {.autostart = autostart, .gyro_samples = 0, .servo_poll = servo_poll};
   fw_run(&app, &config);
 
   unsigned long dropped = dxl.dropped + pc.dropped;

@@ -1,6 +1,6 @@
 /* board.h for the CM-530 (STM32F103RE): start-up, the SysTick control tick, LEDs, buttons, the
- * independent watchdog and the compiled-in table bank. The UARTs are in uart.c, the ADC in adc.c and
- * the clock tree in clock.c. */
+ * independent watchdog. The UARTs are in uart.c, the ADC in adc.c, the flash banks in flash.c and the
+ * clock tree in clock.c. */
 #include "board.h"
 
 #include "board_internal.h"
@@ -102,6 +102,8 @@ static uint32_t micros_base_ticks;
 
 uint32_t board_tick_count(void) { return tick_count; }
 
+uint32_t board_hclk_hz(void) { return cycles_per_us * HZ_PER_MHZ; }
+
 void SysTick_Handler(void) {
   tick_count = tick_count + 1u;
   adc_on_tick();
@@ -198,17 +200,6 @@ void NMI_Handler(void) {
     RCC->CIR = RCC_CIR_CSSC;
     board_raise_status(BOARD_STATUS_HSE_LOST);
   }
-}
-
-/* ---- Table bank --------------------------------------------------------------------------------- */
-
-/* Placed by the linker script in the GAIT_BANK0 region from gait_table.S (the .incbin of GAIT_TABLE). */
-extern const uint8_t gait_bank0_start[];
-extern const uint8_t gait_bank0_end[];
-
-const uint8_t *board_table_image(size_t *bytes) {
-  *bytes = (size_t)(gait_bank0_end - gait_bank0_start);
-  return *bytes > 0u ? gait_bank0_start : NULL;
 }
 
 /* ---- Start-up ----------------------------------------------------------------------------------- */

@@ -33,6 +33,8 @@ bool board_wait_flag(const volatile uint32_t *reg, uint32_t mask, uint32_t expec
 void board_raise_status(uint32_t bits);
 /* board.c: SysTick ticks since the tick (re)started, advanced by the SysTick handler. */
 uint32_t board_tick_count(void);
+/* board.c: the AHB (CPU) clock the board runs at, for timeouts counted in poll loops. */
+uint32_t board_hclk_hz(void);
 /* board.c: configures one pin's CNF/MODE field. */
 void gpio_configure(gpio_t *port, uint32_t pin, uint32_t cnf_mode);
 /* board.c: enables an interrupt at a priority level (0 = most urgent). */

@@ -110,9 +110,33 @@ REG_ASSERT_OFFSET(rcc_t, CSR, 0x24);
 
 /* ---- FLASH interface (RM0008 §3.3.3; PM0075 for the other registers) --------------------------- */
 typedef struct {
-  volatile uint32_t ACR; /* 0x00 access control */
+  volatile uint32_t ACR;     /* 0x00 access control */
+  volatile uint32_t KEYR;    /* 0x04 FPEC key */
+  volatile uint32_t OPTKEYR; /* 0x08 option byte key */
+  volatile uint32_t SR;      /* 0x0C status */
+  volatile uint32_t CR;      /* 0x10 control */
+  volatile uint32_t AR;      /* 0x14 address */
+  volatile uint32_t RESERVED0;
+  volatile uint32_t OBR;  /* 0x1C option byte */
+  volatile uint32_t WRPR; /* 0x20 write protection */
 } flash_t;
+REG_ASSERT_OFFSET(flash_t, KEYR, 0x04);
+REG_ASSERT_OFFSET(flash_t, SR, 0x0C);
+REG_ASSERT_OFFSET(flash_t, CR, 0x10);
+REG_ASSERT_OFFSET(flash_t, AR, 0x14);
+REG_ASSERT_OFFSET(flash_t, WRPR, 0x20);
 #define FLASH ((flash_t *)FLASH_R_BASE)
+/* Programming and erase (PM0075 §2.3, §3): unlock FLASH_CR with the two keys in this order. */
+#define FLASH_KEYR_KEY1 0x45670123u
+#define FLASH_KEYR_KEY2 0xCDEF89ABu
+#define FLASH_SR_BSY (1u << 0)      /* an operation is in progress */
+#define FLASH_SR_PGERR (1u << 2)    /* programming a location that was not erased */
+#define FLASH_SR_WRPRTERR (1u << 4) /* programming or erasing a write-protected page */
+#define FLASH_SR_EOP (1u << 5)      /* end of operation; cleared by writing 1 */
+#define FLASH_CR_PG (1u << 0)       /* half-word programming */
+#define FLASH_CR_PER (1u << 1)      /* page erase */
+#define FLASH_CR_STRT (1u << 6)     /* starts the erase selected by PER/MER */
+#define FLASH_CR_LOCK (1u << 7)     /* set: FLASH_CR is locked until the key sequence */
 #define FLASH_ACR_LATENCY_SHIFT 0u
 #define FLASH_ACR_LATENCY_MASK (7u << FLASH_ACR_LATENCY_SHIFT)
 #define FLASH_ACR_LATENCY_2WS (2u << FLASH_ACR_LATENCY_SHIFT) /* 48 MHz < SYSCLK <= 72 MHz */

@@ -1,0 +1,482 @@
+// READY, STOPPING and the fallback, on the simulated AX-12A bus (gait::simbus::Bus): the firmware core
+// in-process on the POSIX board, its Dynamixel port wired to the simulator, which answers the status
+// polls and moves its horns. Every fallback cause is injected the way it would show on the robot: servo
+// error bits, a missing servo, corrupted replies, a low supply, the gyro turning fast, tilting, unplugged
+// or saturated, and a command from the PC.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <deque>
+#include <vector>
+
+#include "app.h"
+#include "board_posix.h"
+#include "control_table.h"
+#include "firmware_test_support.h"
+#include "gait/simbus/bus.hpp"
+
+namespace {
+
+using gait::simbus::Ax12Fault;
+
+constexpr uint16_t kGyroCentre = 1100; // a plausible 12-bit GS-12 rest output (gyro.h)
+
+// The simulated bus behind the POSIX board's Dynamixel hooks: every transmission goes to the servos,
+// their status packets come back on the next receive, as they would within one tick on the wire.
+struct SimLink {
+  gait::simbus::Bus bus;
+  std::deque<uint8_t> replies;
+  std::vector<std::vector<uint8_t>> instructions; // every packet the firmware sent
+  fwtest::PacketSplitter splitter;
+
+  static void tx(void *ctx, const uint8_t *bytes, size_t length) {
+    auto *link = static_cast<SimLink *>(ctx);
+    link->splitter.feed(bytes, length, &link->instructions);
+    auto status = gait::simbus::Bus::wire_bytes(link->bus.feed(bytes, length));
+    link->replies.insert(link->replies.end(), status.begin(), status.end());
+  }
+  static size_t rx(void *ctx, uint8_t *out, size_t capacity) {
+    auto *link = static_cast<SimLink *>(ctx);
+    size_t n = 0;
+    while (n < capacity && !link->replies.empty()) {
+      out[n++] = link->replies.front();
+      link->replies.pop_front();
+    }
+    return n;
+  }
+  size_t count(uint8_t instruction) const { return bus.instruction_count(instruction); }
+};
+
+struct PcLink {
+  std::vector<std::vector<uint8_t>> sent;
+  std::deque<uint8_t> incoming;
+  static void tx(void *ctx, const uint8_t *bytes, size_t length) {
+    static_cast<PcLink *>(ctx)->sent.emplace_back(bytes, bytes + length);
+  }
+  static size_t rx(void *ctx, uint8_t *out, size_t capacity) {
+    auto *pc = static_cast<PcLink *>(ctx);
+    size_t n = 0;
+    while (n < capacity && !pc->incoming.empty()) {
+      out[n++] = pc->incoming.front();
+      pc->incoming.pop_front();
+    }
+    return n;
+  }
+};
+
+class OnTheSimulatedBus : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    board_posix_reset();
+    board_posix_set_dxl_hooks(SimLink::tx, SimLink::rx, &link);
+    board_posix_set_pc_hooks(PcLink::tx, PcLink::rx, &pc);
+    image = fwtest::make_table({}); // 18 joints, IDs 1..18, 8 ms tick, 1 s loop
+    ASSERT_TRUE(board_posix_set_table(image.data(), image.size()));
+    ASSERT_EQ(gt_table_open(&table, image.data(), image.size()), GT_OK);
+  }
+  void TearDown() override { board_posix_reset(); }
+
+  // Boots with servo polls on; with_gyro feeds a steady gyro so calibration finds a centre.
+  void boot(bool with_gyro = false, bool autostart = false) {
+    if (with_gyro) set_gyro(kGyroCentre, kGyroCentre);
+    board_init();
+    app_config_t config{autostart, static_cast<uint16_t>(with_gyro ? GYRO_SAMPLES_DEFAULT : 0), true};
+    app_init(&app, &config);
+    ASSERT_TRUE(board_tick_start(app.tick_us));
+  }
+  void set_gyro(uint16_t x, uint16_t y, bool present = true) {
+    board_posix_set_adc(BOARD_ADC_GYRO_X, x, present);
+    board_posix_set_adc(BOARD_ADC_GYRO_Y, y, present);
+  }
+  // One control tick; the simulated horns move for the same time.
+  void step() {
+    app_tick(&app, board_tick_wait());
+    link.bus.step(app.tick_us);
+  }
+  int tick_until(app_state_t state, int limit) {
+    int n = 0;
+    for (; app.state != state && n < limit; ++n) step();
+    return n;
+  }
+  // Boots, reaches READY and the first key, and starts walking.
+  void walk(bool with_gyro = false) {
+    boot(with_gyro);
+    ASSERT_LT(tick_until(APP_STATE_READY, 1000), 1000);
+    for (int i = 0; i < 2000 && !app.posed; ++i) step();
+    ASSERT_TRUE(app.posed);
+    app_request_walk(&app);
+    step();
+    ASSERT_EQ(app.state, APP_STATE_WALK);
+  }
+  void command(uint8_t value) {
+    std::vector<uint8_t> packet(DXL_OVERHEAD_BYTES + 2);
+    const uint8_t params[] = {CT_COMMAND, value};
+    packet.resize(dxl_encode(packet.data(), packet.size(), CT_CONTROLLER_ID, DXL_INST_WRITE, params, 2));
+    pc.incoming.insert(pc.incoming.end(), packet.begin(), packet.end());
+  }
+  uint16_t first_key(uint8_t joint) const { return gt_goal_position(gt_key_position_q(&table, 0, joint)); }
+
+  // The documented fallback, checked on the servos themselves: Torque Limit lowered, a crouch at limited
+  // speed from where the joints were, then torque off on every servo, SAFE, and the cause in the log.
+  void expect_fallback(uint32_t cause, int within_ticks) {
+    ASSERT_LT(tick_until(APP_STATE_FALLBACK, within_ticks), within_ticks) << "no fallback for cause " << cause;
+    // Goal writes from here on are the crouch's (the tick that fell back sent Torque Limit instead).
+    const size_t crouch_from = link.bus.goal_position_writes().size();
+    EXPECT_TRUE(app.fault_log.causes & cause) << "log 0x" << std::hex << app.fault_log.causes;
+    EXPECT_TRUE(app.faults & APP_FAULT_FALLBACK);
+    ASSERT_LT(tick_until(APP_STATE_SAFE, 500), 500);
+    step();
+    step();
+    for (auto &servo : link.bus.servos()) {
+      if (servo.fault().absent) continue;
+      EXPECT_FALSE(servo.torque_enabled()) << "servo " << +servo.id() << " still has torque";
+      EXPECT_EQ(servo.read_word(AX_TORQUE_LIMIT),
+                (servo.fault().error_bits & gait::simbus::ax12_default::kAlarm) ? 0u : APP_CROUCH_TORQUE_LIMIT)
+          << "servo " << +servo.id() << " (Alarm Shutdown zeroes the limit of a faulty servo)";
+    }
+    // The crouch never moved a joint faster than APP_CROUCH_SPEED (plus one unit of rounding).
+    const auto &writes = link.bus.goal_position_writes();
+    const int max_step = static_cast<int>((APP_CROUCH_SPEED * app.tick_us + 999999u) / 1000000u) + 1;
+    std::vector<int> last(256, -1);
+    for (size_t i = 0; i < writes.size(); ++i) {
+      const auto &w = writes[i];
+      if (i >= crouch_from && last[w.id] >= 0)
+        EXPECT_LE(std::abs(static_cast<int>(w.goal_position) - last[w.id]), max_step) << "servo " << +w.id << " jumped";
+      last[w.id] = w.goal_position;
+    }
+    EXPECT_GT(writes.size(), crouch_from) << "no crouch";
+    // Crouched: the knees (IDs 13/14, joints 12/13) ended bent by the crouch offset from the first key.
+    EXPECT_EQ(link.bus.goal_position(13).value_or(0), first_key(12) + 120);
+    EXPECT_EQ(link.bus.goal_position(14).value_or(0), first_key(13) - 120);
+    // The log stays until cleared, whatever happens meanwhile.
+    for (int i = 0; i < 50; ++i) step();
+    EXPECT_EQ(app.state, APP_STATE_SAFE);
+    EXPECT_TRUE(app.fault_log.causes & cause);
+    uint8_t ct[CT_BYTES];
+    controller_snapshot(&app, ct);
+    EXPECT_TRUE((ct[CT_FAULT_CAUSES] | ct[CT_FAULT_CAUSES + 1] << 8) & cause);
+    EXPECT_EQ(ct[CT_STATE], APP_STATE_SAFE);
+  }
+
+  SimLink link;
+  PcLink pc;
+  app_t app{};
+  std::vector<uint8_t> image;
+  gt_table_t table{};
+};
+
+// Protects READY's approach: nothing moves before every servo has reported where it is; then every joint
+// goes to the table's first key at APP_READY_SPEED at most, never in a jump, and a walk requested
+// meanwhile waits until the pose is reached, then starts at key 0.
+TEST_F(OnTheSimulatedBus, ReadyReadsPositionsThenMovesToTheFirstKeySlowly) {
+  for (auto &servo : link.bus.servos()) servo.set_present_position(static_cast<uint16_t>(300 + 20 * servo.id()));
+  boot(false, /*autostart=*/true);
+  for (int i = 0; i < 17; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_READY);
+  EXPECT_TRUE(link.bus.goal_position_writes().empty()) << "moved before every present position was read";
+  ASSERT_LT(tick_until(APP_STATE_WALK, 2000), 2000);
+  const int max_step = static_cast<int>((APP_READY_SPEED * app.tick_us + 999999u) / 1000000u) + 1;
+  std::vector<int> last(256, -1);
+  for (uint8_t id = 1; id <= 18; ++id) last[id] = 300 + 20 * id;
+  for (const auto &w : link.bus.goal_position_writes()) {
+    EXPECT_LE(std::abs(static_cast<int>(w.goal_position) - last[w.id]), max_step) << "servo " << +w.id;
+    last[w.id] = w.goal_position;
+  }
+  // The first walking frame is key 0, where READY left the joints.
+  fwtest::Frame frame;
+  auto syncs = link.instructions;
+  syncs.erase(std::remove_if(syncs.begin(), syncs.end(), [](const auto &p) { return p[4] != DXL_INST_SYNC_WRITE; }),
+              syncs.end());
+  ASSERT_EQ(fwtest::decode_sync_write(syncs.back(), &frame), "");
+  EXPECT_EQ(frame.goals, fwtest::reference_goals(image, 0));
+  EXPECT_EQ(app.stats.walks_refused, 0u);
+}
+
+// Protects the poll budget: one status READ per tick, round-robin over the table's joints.
+TEST_F(OnTheSimulatedBus, PollsOneServoPerTickRoundRobin) {
+  boot();
+  for (int i = 0; i < 36; ++i) step();
+  EXPECT_EQ(link.count(DXL_INST_READ), 36u);
+  std::vector<int> asked(19, 0);
+  for (const auto &p : link.instructions)
+    if (p[4] == DXL_INST_READ) asked[p[2]]++;
+  for (uint8_t id = 1; id <= 18; ++id) EXPECT_EQ(asked[id], 2) << "servo " << +id;
+  EXPECT_GE(app.monitor.replies, 35u);
+}
+
+// Protects STOPPING: a stop plays on to the end of the cycle and ends on the first key (double support),
+// then READY holds it; a walk request while stopping resumes without a restart.
+TEST_F(OnTheSimulatedBus, StoppingFinishesTheCycleOnTheFirstKey) {
+  walk();
+  for (int i = 0; i < 40; ++i) step();
+  app_request_stop(&app);
+  step();
+  ASSERT_EQ(app.state, APP_STATE_STOPPING);
+  const int ticks = tick_until(APP_STATE_READY, 200);
+  EXPECT_GT(ticks, 50) << "stopped mid-cycle";
+  EXPECT_LE(ticks, 125);
+  for (uint8_t j = 0; j < table.joint_count; ++j)
+    EXPECT_EQ(link.bus.goal_position(table.dxl_id[j]), first_key(j)) << "joint " << +j;
+  EXPECT_TRUE(app.posed);
+  const size_t syncs = link.count(DXL_INST_SYNC_WRITE);
+  for (int i = 0; i < 10; ++i) step();
+  EXPECT_EQ(link.count(DXL_INST_SYNC_WRITE), syncs) << "READY streamed after the stop";
+
+  app_request_walk(&app);
+  step();
+  for (int i = 0; i < 20; ++i) step();
+  app_request_stop(&app);
+  step();
+  app_request_walk(&app); // changed its mind
+  step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+}
+
+struct ErrorBitCase {
+  uint8_t error_bit;
+  uint32_t cause;
+  const char *name;
+};
+
+class ServoErrorBits : public OnTheSimulatedBus, public ::testing::WithParamInterface<ErrorBitCase> {};
+
+// Protects the reaction to each servo health bit in a status packet: overload, overheating and input
+// voltage each lead to the fallback, with the servo and its error byte in the log.
+TEST_P(ServoErrorBits, EachHealthBitFallsBack) {
+  walk();
+  Ax12Fault fault;
+  fault.error_bits = GetParam().error_bit;
+  link.bus.servo(7)->set_fault(fault);
+  expect_fallback(GetParam().cause, 40);
+  EXPECT_EQ(app.fault_log.servo_id, 7u);
+  EXPECT_TRUE(app.fault_log.servo_error & GetParam().error_bit);
+  EXPECT_EQ(app.fault_log.state, APP_STATE_WALK);
+  EXPECT_GT(app.fault_log.tick, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fallback, ServoErrorBits,
+                         ::testing::Values(ErrorBitCase{DXL_ERR_OVERLOAD, FALLBACK_SERVO_OVERLOAD, "Overload"},
+                                           ErrorBitCase{DXL_ERR_OVERHEATING, FALLBACK_SERVO_OVERHEAT, "Overheating"},
+                                           ErrorBitCase{DXL_ERR_INPUT_VOLTAGE, FALLBACK_SERVO_VOLTAGE, "InputVoltage"}),
+                         [](const ::testing::TestParamInfo<ErrorBitCase> &info) { return std::string(info.param.name); });
+
+// Protects missing-servo detection: a servo that stops answering is a timeout within MONITOR_MISSES_MAX
+// rounds of polls, and the fallback still crouches and switches off the servos that remain.
+TEST_F(OnTheSimulatedBus, MissingServoFallsBack) {
+  walk();
+  Ax12Fault fault;
+  fault.absent = true;
+  link.bus.servo(12)->set_fault(fault);
+  expect_fallback(FALLBACK_SERVO_TIMEOUT, (MONITOR_MISSES_MAX + 1) * 18 + 2);
+  EXPECT_EQ(app.fault_log.servo_id, 12u);
+}
+
+// Protects a servo missing from power-up: READY never moves (no position to start from) and falls back.
+TEST_F(OnTheSimulatedBus, ServoMissingAtBootNeverMovesAndFallsBack) {
+  Ax12Fault fault;
+  fault.absent = true;
+  link.bus.servo(3)->set_fault(fault);
+  boot(false, true);
+  ASSERT_LT(tick_until(APP_STATE_FALLBACK, 200), 200);
+  EXPECT_TRUE(app.fault_log.causes & FALLBACK_SERVO_TIMEOUT);
+  EXPECT_EQ(app.fault_log.state, APP_STATE_READY);
+  EXPECT_EQ(link.count(DXL_INST_SYNC_WRITE), 0u) << "READY moved without every present position";
+  step();
+  EXPECT_FALSE(app.walk_request) << "a fault cancels the walk that was waiting";
+  EXPECT_EQ(app.stats.walks_refused, 0u);
+}
+
+// Protects the checksum check on replies: a servo whose status packets arrive corrupted is as good as
+// missing, and the log says it was corruption.
+TEST_F(OnTheSimulatedBus, CorruptedRepliesFallBack) {
+  walk();
+  Ax12Fault fault;
+  fault.corrupt_reply_checksum = true;
+  link.bus.servo(5)->set_fault(fault);
+  expect_fallback(FALLBACK_SERVO_CORRUPT, (MONITOR_MISSES_MAX + 1) * 18 + 2);
+  EXPECT_EQ(app.fault_log.servo_id, 5u);
+  EXPECT_GT(app.stats.dxl_rx_bad, 0u);
+}
+
+// Protects the battery check: a supply below 10.0 V, as the servos report it, falls back after a few
+// readings in a row; a single low reading does not.
+TEST_F(OnTheSimulatedBus, LowBatteryFallsBack) {
+  walk();
+  link.bus.servo(1)->set_present_voltage_decivolts(95); // one sagging reading per round
+  for (int i = 0; i < 60; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  for (auto &servo : link.bus.servos()) servo.set_present_voltage_decivolts(MONITOR_BATTERY_LOW_DV - 3);
+  expect_fallback(FALLBACK_BATTERY_LOW, 10);
+  uint8_t ct[CT_BYTES];
+  controller_snapshot(&app, ct);
+  EXPECT_EQ(ct[CT_SERVO_VOLTAGE], MONITOR_BATTERY_LOW_DV - 3);
+}
+
+// Protects fall detection by rate: a gyro rate past MONITOR_RATE_LIMIT_DPS for a few ticks falls back.
+TEST_F(OnTheSimulatedBus, FastTurnFallsBack) {
+  walk(/*with_gyro=*/true);
+  ASSERT_EQ(app.gyro.status, GYRO_OK);
+  for (int i = 0; i < 50; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_WALK) << "a steady gyro is not a fall";
+  set_gyro(kGyroCentre, kGyroCentre + 700); // ~256 deg/s forward
+  expect_fallback(FALLBACK_FALL_RATE, MONITOR_RATE_LIMIT_TICKS + 1);
+}
+
+// Protects fall detection by tilt: a moderate rate, below the rate limit, held long enough to tip the
+// robot past MONITOR_TILT_LIMIT_DEG, falls back on the integrated angle; the control table shows it.
+TEST_F(OnTheSimulatedBus, SlowTiltFallsBack) {
+  walk(/*with_gyro=*/true);
+  set_gyro(static_cast<uint16_t>(kGyroCentre - 300), kGyroCentre); // ~110 deg/s roll: 45 deg in ~0.4 s
+  for (int i = 0; i < 20; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  uint8_t ct[CT_BYTES];
+  controller_snapshot(&app, ct);
+  EXPECT_LT(static_cast<int16_t>(ct[CT_GYRO_ROLL_TILT] | ct[CT_GYRO_ROLL_TILT + 1] << 8), -100) << "tilt in 0.1 deg";
+  expect_fallback(FALLBACK_FALL_TILT, 60);
+  EXPECT_FALSE(app.fault_log.causes & FALLBACK_FALL_RATE);
+}
+
+// Protects the gyro's own failure modes while it is in use: unplugged (no samples) and saturated (a rail).
+TEST_F(OnTheSimulatedBus, GyroUnpluggedFallsBack) {
+  walk(true);
+  set_gyro(0, 0, /*present=*/false);
+  expect_fallback(FALLBACK_GYRO_LOST, MONITOR_GYRO_ABSENT_TICKS + 2);
+}
+
+TEST_F(OnTheSimulatedBus, GyroSaturatedFallsBack) {
+  walk(true);
+  set_gyro(kGyroCentre, BOARD_ADC_MAX);
+  expect_fallback(FALLBACK_GYRO_LOST, MONITOR_GYRO_RAIL_TICKS + 1);
+}
+
+// Protects "skipped when calibration flagged no gyro": without a centre, gyro readings are not judged.
+TEST_F(OnTheSimulatedBus, NoGyroMeansNoFallDetection) {
+  walk(false);
+  set_gyro(0, BOARD_ADC_MAX);
+  for (int i = 0; i < 100; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  EXPECT_EQ(app.fault_log.causes, 0u);
+}
+
+// Protects the emergency stop from the PC and the log's life cycle: the log is cleared only by the clear
+// command, which is refused while the fallback runs and, from SAFE, boots again into READY.
+TEST_F(OnTheSimulatedBus, FaultLogIsClearedOnlyByCommand) {
+  walk();
+  command(CT_COMMAND_FALLBACK);
+  step();
+  ASSERT_EQ(app.state, APP_STATE_FALLBACK);
+  command(CT_COMMAND_CLEAR_FAULTS);
+  step();
+  ASSERT_FALSE(pc.sent.empty());
+  EXPECT_EQ(pc.sent.back()[4], DXL_ERR_RANGE) << "clear refused during the fallback";
+  expect_fallback(FALLBACK_COMMAND, 5);
+  app_request_walk(&app);
+  step();
+  EXPECT_EQ(app.state, APP_STATE_SAFE) << "SAFE does not walk";
+  // Lying limp, the joints were pushed somewhere else: after the clear, READY must start from there.
+  for (auto &servo : link.bus.servos()) servo.set_present_position(200);
+  const size_t writes_before = link.bus.goal_position_writes().size();
+  command(CT_COMMAND_CLEAR_FAULTS);
+  step();
+  EXPECT_EQ(app.fault_log.causes, 0u);
+  EXPECT_FALSE(app.faults & APP_FAULT_FALLBACK);
+  EXPECT_LT(tick_until(APP_STATE_READY, 100), 100);
+  EXPECT_EQ(app.stats.fallbacks, 1u);
+  for (int i = 0; i < 40; ++i) step();
+  const auto &writes = link.bus.goal_position_writes();
+  ASSERT_GT(writes.size(), writes_before) << "READY did not move after the clear";
+  EXPECT_LE(std::abs(static_cast<int>(writes[writes_before].goal_position) - 200), 2)
+      << "READY's first goal after the clear is not where the joint was";
+}
+
+// Goals the firmware must send at t_us with a pitch and a roll rate (counts from the centre) and the
+// given gains: the table's interpolation plus the documented balance terms, clamped per joint.
+std::vector<uint16_t> balanced_goals(const std::vector<uint8_t> &image, uint32_t t_us, int pitch, int roll,
+                                     const int16_t gains[BALANCE_GROUPS]) {
+  gt_table_t t;
+  gt_table_open(&t, image.data(), image.size());
+  gt_interp_t interp;
+  gt_interp_init(&interp);
+  std::vector<int32_t> q(t.joint_count);
+  gt_interp_sample(&interp, &t, t_us, q.data());
+  auto term = [](int rate, int gain) { return std::clamp(rate * gain / 16, -32 * 16, 32 * 16); };
+  struct { uint8_t id; int group; int sign; } joints[] = {
+      {9, BALANCE_HIP_ROLL, 1}, {10, BALANCE_HIP_ROLL, 1}, {13, BALANCE_KNEE, -1}, {14, BALANCE_KNEE, 1},
+      {15, BALANCE_ANKLE_PITCH, -1}, {16, BALANCE_ANKLE_PITCH, 1}, {17, BALANCE_ANKLE_ROLL, -1}, {18, BALANCE_ANKLE_ROLL, -1}};
+  std::vector<uint16_t> goals;
+  for (uint8_t j = 0; j < t.joint_count; ++j) {
+    for (const auto &b : joints) {
+      if (b.id != t.dxl_id[j]) continue;
+      const bool roll_axis = b.group == BALANCE_HIP_ROLL || b.group == BALANCE_ANKLE_ROLL;
+      q[j] += b.sign * term(roll_axis ? roll : pitch, gains[b.group]);
+    }
+    goals.push_back(gt_goal_position(q[j]));
+  }
+  return goals;
+}
+
+// Protects the balance feedback: with a calibrated gyro, pitch and roll rates move exactly the hip roll,
+// knee, ankle pitch and ankle roll joints by rate x gain (DARwIn-OP defaults, scaled to AX units), every
+// other joint plays the table unchanged, and gains written from the PC take effect at the next tick.
+TEST_F(OnTheSimulatedBus, BalanceMovesTheBalanceJointsByRateTimesGain) {
+  walk(/*with_gyro=*/true);
+  const int pitch = 100, roll = -60; // counts: about 37 and 22 deg/s, below the fall limits
+  set_gyro(static_cast<uint16_t>(kGyroCentre + roll), static_cast<uint16_t>(kGyroCentre + pitch));
+  const int16_t defaults[BALANCE_GROUPS] = {BALANCE_GAIN_HIP_ROLL_DEFAULT, BALANCE_GAIN_KNEE_DEFAULT,
+                                            BALANCE_GAIN_ANKLE_PITCH_DEFAULT, BALANCE_GAIN_ANKLE_ROLL_DEFAULT};
+  auto last_frame = [&] {
+    fwtest::Frame frame;
+    for (auto it = link.instructions.rbegin(); it != link.instructions.rend(); ++it)
+      if ((*it)[4] == DXL_INST_SYNC_WRITE) {
+        EXPECT_EQ(fwtest::decode_sync_write(*it, &frame), "");
+        break;
+      }
+    return frame.goals;
+  };
+  for (int i = 0; i < 3; ++i) {
+    const uint32_t t = player_time_us(&app.player);
+    step();
+    EXPECT_EQ(last_frame(), balanced_goals(image, t, pitch, roll, defaults)) << "t=" << t;
+    EXPECT_NE(last_frame(), fwtest::reference_goals(image, t));
+  }
+  // Gains from the PC: the knees twice as strong, ankle roll off.
+  std::vector<uint8_t> params = {CT_BALANCE_KNEE, 38, 0, 58, 0, 0, 0};
+  std::vector<uint8_t> packet(DXL_OVERHEAD_BYTES + params.size());
+  packet.resize(dxl_encode(packet.data(), packet.size(), CT_CONTROLLER_ID, DXL_INST_WRITE, params.data(), params.size()));
+  pc.incoming.insert(pc.incoming.end(), packet.begin(), packet.end());
+  const int16_t changed[BALANCE_GROUPS] = {BALANCE_GAIN_HIP_ROLL_DEFAULT, 38, 58, 0};
+  const uint32_t t = player_time_us(&app.player);
+  step();
+  ASSERT_FALSE(pc.sent.empty());
+  EXPECT_EQ(pc.sent.back()[4], 0);
+  EXPECT_EQ(last_frame(), balanced_goals(image, t, pitch, roll, changed));
+  // Out of range, or not whole values: refused, nothing changed.
+  const std::vector<std::vector<uint8_t>> bad = {{CT_BALANCE_KNEE, 0x01, 0x08}, {CT_BALANCE_KNEE + 1, 1, 0},
+                                                 {CT_BALANCE_ANKLE_ROLL, 1, 0, 1, 0}, {CT_BALANCE_KNEE, 5}};
+  for (const auto &request : bad) {
+    packet.assign(DXL_OVERHEAD_BYTES + request.size(), 0);
+    packet.resize(dxl_encode(packet.data(), packet.size(), CT_CONTROLLER_ID, DXL_INST_WRITE, request.data(), request.size()));
+    pc.incoming.insert(pc.incoming.end(), packet.begin(), packet.end());
+    step();
+    EXPECT_EQ(pc.sent.back()[4], DXL_ERR_RANGE);
+  }
+  EXPECT_EQ(app.balance.gain[BALANCE_KNEE], 38);
+  EXPECT_EQ(app.balance.gain[BALANCE_ANKLE_ROLL], 0);
+}
+
+// Protects "skipped when calibration flagged no gyro": without a centre the frames are the table's own,
+// whatever the ADC reads.
+TEST_F(OnTheSimulatedBus, NoGyroMeansNoBalance) {
+  walk(false);
+  set_gyro(kGyroCentre + 300, kGyroCentre - 300);
+  for (int i = 0; i < 5; ++i) {
+    const uint32_t t = player_time_us(&app.player);
+    step();
+    fwtest::Frame frame;
+    ASSERT_EQ(fwtest::decode_sync_write(link.instructions[link.instructions.size() - 2], &frame), "");
+    EXPECT_EQ(frame.goals, fwtest::reference_goals(image, t));
+  }
+}
+
+} // namespace

@@ -1,0 +1,62 @@
+/* libFuzzer target: what comes back on the Dynamixel bus. The input is the receive stream, cut into
+ * per-tick slices by its first byte; the core parses it with the shared status-packet parser and the
+ * monitor judges every packet (error bits, positions, voltages), while polls go out one per tick. The
+ * robot walks the sample table, so the fallback can be reached from any state. Protects the status
+ * parser and the monitor against any byte sequence, and checks that whatever the servos say, the app
+ * stays in a known state and a fault, once raised, is in the log. */
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "app.h"
+#include "board_posix.h"
+#include "fuzz_support.h"
+
+typedef struct {
+  const uint8_t *data;
+  size_t size;
+  size_t slice;
+} stream_t;
+
+static size_t dxl_rx(void *ctx, uint8_t *out, size_t capacity) {
+  stream_t *s = ctx;
+  size_t n = s->size < s->slice ? s->size : s->slice;
+  if (n > capacity) n = capacity;
+  for (size_t i = 0; i < n; ++i) out[i] = s->data[i];
+  s->data += n;
+  s->size -= n;
+  s->slice -= n;
+  return n;
+}
+
+static void drop(void *ctx, const uint8_t *bytes, size_t length) {
+  (void)ctx;
+  (void)bytes;
+  (void)length;
+}
+
+#define TICKS_AFTER 4u
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  static app_t app;
+  if (size == 0) return 0;
+  const size_t per_tick = (size_t)data[0] + 1u;
+  stream_t stream = {data + 1, size - 1, 0};
+  board_posix_reset();
+  fuzz_install_sample_table();
+  board_posix_set_dxl_hooks(drop, dxl_rx, &stream);
+  board_init();
+  const app_config_t config = {.autostart = true, .gyro_samples = 0, .servo_poll = true};
+  app_init(&app, &config);
+  (void)board_tick_start(app.tick_us);
+  for (size_t after = 0; after < TICKS_AFTER;) {
+    stream.slice = per_tick;
+    if (stream.size == 0) ++after;
+    app_tick(&app, board_tick_wait());
+    if ((unsigned)app.state >= APP_STATE_COUNT) abort();
+    if (app.stats.fallbacks > 0 && app.fault_log.causes == 0) abort(); /* a fallback without a cause */
+  }
+  return 0;
+}
