@@ -369,8 +369,7 @@ static void walk(app_t *app, uint32_t ticks_elapsed, bool just_started) {
   player_sample(&app->player);
   balance_apply(&app->balance, &app->monitor, app->player.pos_q);
   size_t length = player_encode(&app->player);
-  for (uint8_t j = 0; j < app->player.table.joint_count; ++j)
-    app->goal[j] = dxl_word(app->player.goal[j * PLAYER_GOAL_BYTES], app->player.goal[j * PLAYER_GOAL_BYTES + 1u]);
+  memcpy(app->goal, app->player.goal, sizeof app->goal);
   app->goal_known = length > 0;
   transmit(app, app->player.packet, length, true);
   bool ended = player_at_end(&app->player);

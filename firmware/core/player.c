@@ -6,14 +6,27 @@
 
 GAIT_STATIC_ASSERT(PLAYER_PACKET_BYTES_MAX <= DXL_PACKET_BYTES_MAX, "a frame for the widest table is one packet");
 GAIT_STATIC_ASSERT(AX_GOAL_POSITION + PLAYER_GOAL_BYTES == AX_MOVING_SPEED, "Goal Position is 2 bytes");
+GAIT_STATIC_ASSERT(PLAYER_GOAL_BYTES == 2u, "player_encode patches a low and a high byte per joint");
 /* The longest table (a full bank of one-joint keys, 1 s apart) lasts about 2048 s; twice that still
  * fits 32 bits, so play time + a reduced advance never wraps and needs no 64-bit arithmetic. */
 GAIT_STATIC_ASSERT(2u * (uint64_t)(GT_TABLE_BYTES_MAX / GT_KEY_BYTES(1)) * GT_SEGMENT_US_MAX <= UINT32_MAX,
                    "play time arithmetic fits 32 bits");
 
+/* Offset of joint j's goal bytes in the SYNC_WRITE: after the header, start address and data length,
+ * each joint takes its ID and then its goal. */
+#define PLAYER_GOAL_OFFSET(j) (DXL_PREFIX_BYTES + PLAYER_SYNC_HEADER_BYTES + (size_t)(j) * (1u + PLAYER_GOAL_BYTES) + 1u)
+
 gt_status_t player_open(player_t *player, const uint8_t *image, size_t image_bytes) {
   memset(player, 0, sizeof *player);
   gt_status_t status = image == NULL ? GT_ERR_TRUNCATED : gt_table_open(&player->table, image, image_bytes);
+  if (status == GT_OK) {
+    const gt_table_t *table = &player->table;
+    uint8_t zero_goals[GT_MAX_JOINTS * PLAYER_GOAL_BYTES] = {0};
+    player->packet_bytes = dxl_encode_sync_write(player->packet, PLAYER_PACKET_BYTES_MAX, AX_GOAL_POSITION,
+                                                 PLAYER_GOAL_BYTES, table->dxl_id, zero_goals, table->joint_count);
+    /* The codec's checksum is ~sum, so the constant part's sum is its complement. */
+    player->template_sum = (uint8_t)~player->packet[player->packet_bytes - 1u];
+  }
   player_rewind(player);
   return status;
 }
@@ -32,13 +45,17 @@ void player_sample(player_t *player) {
 size_t player_encode(player_t *player) {
   const gt_table_t *table = &player->table;
   if (!player_has_table(player)) return 0;
+  uint8_t sum = player->template_sum;
   for (uint8_t j = 0; j < table->joint_count; ++j) {
     uint16_t goal = gt_goal_position(player->pos_q[j]);
-    player->goal[j * PLAYER_GOAL_BYTES] = dxl_lo(goal);
-    player->goal[j * PLAYER_GOAL_BYTES + 1u] = dxl_hi(goal);
+    uint8_t *at = &player->packet[PLAYER_GOAL_OFFSET(j)];
+    player->goal[j] = goal;
+    at[0] = dxl_lo(goal);
+    at[1] = dxl_hi(goal);
+    sum = (uint8_t)(sum + at[0] + at[1]);
   }
-  return dxl_encode_sync_write(player->packet, PLAYER_PACKET_BYTES_MAX, AX_GOAL_POSITION, PLAYER_GOAL_BYTES,
-                               table->dxl_id, player->goal, table->joint_count);
+  player->packet[player->packet_bytes - 1u] = (uint8_t)~sum;
+  return player->packet_bytes;
 }
 
 size_t player_frame(player_t *player) {

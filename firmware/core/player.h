@@ -32,8 +32,12 @@ typedef struct {
   gt_interp_t interp; /* segment cache of the interpolator */
   uint32_t play_us;   /* time into the table of the next frame, always < duration for a looping table */
   int32_t pos_q[GT_MAX_JOINTS];
-  uint8_t goal[GT_MAX_JOINTS * PLAYER_GOAL_BYTES];
+  uint16_t goal[GT_MAX_JOINTS]; /* the goal positions of the last frame encoded */
+  /* The SYNC_WRITE is built once per table by the shared codec with zero goals; a frame only patches
+   * the goal bytes and the checksum, which is the constant part's sum plus the goal bytes. */
   uint8_t packet[PLAYER_PACKET_BYTES_MAX + PLAYER_TAIL_BYTES_MAX];
+  size_t packet_bytes;
+  uint8_t template_sum; /* ID + LEN + INST + parameters, with every goal byte 0 */
 } player_t;
 
 /* Validates image with gt_table_open and rewinds. On failure the player holds no table, every frame
