@@ -1,0 +1,109 @@
+#pragma once
+/// \file
+/// Marker-based inverse kinematics onto the robot's legs: the paper's eq. (18),
+///
+///     q_ref(t_k) = argmin_q  Σ_i ‖ X_h,i(t_k) − f_i(q) ‖²     within the joint limits,
+///
+/// solved per frame and per leg by projected Levenberg–Marquardt, warm-started from the previous frame,
+/// with two small regularising terms (MarkerIkOptions) for the directions three points per leg do not fix.
+///
+/// The human and the robot differ in size and proportions, so the markers are first scaled to the robot
+/// (issue 5): in a pelvis frame (origin midway between the hip centres, z up, y towards the left hip), each
+/// leg's hip → knee → ankle → toe chain keeps the human segment directions and takes the robot's segment
+/// lengths, starting from the robot's hip. The torso is held upright: pelvis tilt and list go into the hip
+/// angles, which is what an upright-walking robot needs. The human foot vector (ankle → toe marker) points
+/// outwards by some 20° (toe-out, and the toe marker sits off the foot axis); the robot's feet should point
+/// forward, so each foot vector is turned about the vertical by its median yaw over the recording (the
+/// single-point foot cannot tell yaw from roll, and an uncorrected toe-out drives the hip twist or ankle
+/// roll onto a limit). f_i(q) are the robot's knee, ankle and a toe
+/// point on its sole (forward kinematics of host/dynamics); its hips do not move with the leg joints.
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "gait/capture/marker_set.hpp"
+#include "gait/dynamics/model.hpp"
+#include "gait/motion/motion.hpp"
+
+namespace gait::capture {
+
+/// The human points of one leg: joint centres and a forefoot marker.
+struct LegPoints {
+  std::string hip, knee, ankle, toe;
+};
+
+/// Which markers (or BVH joints) are the leg points of a recording; legs[0] right, legs[1] left.
+struct IkMarkerMap {
+  std::string name;
+  std::array<LegPoints, 2> legs;
+
+  std::vector<std::string> all_markers() const;
+};
+
+/// The maps known to the project: walking5.c3d's computed joint centres (RHJC/RKJC/RAJC with RMT2) and
+/// the CMU BVH skeleton (RightHip/RightKnee/RightAnkle/RightToe). OpenSim's subject01 .trc has skin
+/// markers only (no joint centres), so it has no map yet.
+const std::vector<IkMarkerMap>& known_ik_maps();
+/// The first known map whose markers all exist, or nullptr.
+const IkMarkerMap* find_ik_map(const MarkerSet& markers);
+
+struct MarkerIkOptions {
+  /// The robot's toe point: this far ahead of the sole centre, on the sole. The human toe point is a
+  /// forefoot marker near the ground (MT2 head, the BVH toe joint), about two thirds of the foot ahead of
+  /// the ankle; the Bioloid sole centre lies under its ankle, so 0.04 m puts the point on the front half
+  /// of its foot.
+  double robot_toe_ahead_of_sole_m = 0.04;
+  /// Turn each human foot vector by its median yaw (see the file comment). Off only to test the solver
+  /// on markers that already point the robot's way.
+  bool remove_foot_yaw = true;
+  std::size_t max_iterations = 100;
+  /// Stop when a step moves every joint less than this.
+  double step_tolerance_rad = 1e-9;
+  /// Weight (m²/rad²) of ‖q − q_previous‖² added to eq. (18). Tiny: it only decides the directions the
+  /// three points do not fix (and keeps LM well posed at a straight knee), so the solution does not wander.
+  double warm_start_weight_m2_per_rad2 = 1e-8;
+  /// Weight (m²/rad²) of q² for the hip twist and the ankle roll, pulling them towards the robot's neutral
+  /// pose. With a nearly straight knee the plane of hip, knee and ankle (which sets the twist) is ill
+  /// defined, and a twist can be undone by an ankle roll at almost no cost in eq. (18), so unweighted they
+  /// swing between their limits from frame to frame. 1e-4 trades 0.5 rad of twist against 5 mm of
+  /// residual. On walking5.c3d it raises the rms residual from 0.4 mm (1e-5) to 1.1 mm and cuts the largest
+  /// twist/roll change between 4 ms frames from 0.11 to 0.05 rad: a millimetre on the robot's 0.18 m leg
+  /// is invisible, a shaking hip is not.
+  double twist_roll_weight_m2_per_rad2 = 1e-4;
+};
+
+/// The residual of one target point over the frames.
+struct TargetResidual {
+  std::string name;       ///< e.g. "right knee"
+  double rms_m = 0.0;     ///< root mean square of the distance, robot scale
+  double max_m = 0.0;
+  std::size_t max_frame = 0;
+};
+
+struct MarkerIkResult {
+  std::string source;
+  std::vector<std::string> joint_names;   ///< the 12 leg joints of the URDF, right leg first
+  std::vector<double> time_s;
+  std::vector<std::vector<double>> q_rad; ///< q_rad[frame][joint]
+  std::vector<double> rms_residual_m;     ///< per frame, over the six target points
+  std::vector<TargetResidual> targets;    ///< per target point, over the frames
+  std::vector<std::size_t> frames_at_limit;  ///< per joint: frames whose solution sits on a joint limit
+  std::array<double, 3> robot_segment_m{};   ///< thigh, shank, ankle-to-toe-point lengths used for scaling
+  std::array<double, 2> foot_yaw_removed_rad{};  ///< median outward yaw of the human foot vectors, right, left
+  std::size_t total_iterations = 0;
+
+  /// The joint trajectories as a Motion (columns named after the URDF joints, radians).
+  motion::Motion to_motion() const;
+};
+
+/// Solves eq. (18) for every frame of `markers`, which must have every point of `map` visible in every
+/// frame (fill gaps and cut to visible_frames() first). `up_lab` is the lab's up direction (any length),
+/// e.g. the vertical axis of detect_gait_events()' WalkAxes. The model needs the Bioloid leg joints and links
+/// (r_/l_hip_twist_joint ... r_/l_ankle_lateral_joint, *_lower_leg_link, *_ankle_lateral_link, *_sole_link).
+/// Throws InputError(markers.source, ...) for a missing or invisible point or a degenerate pelvis.
+MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& markers, const IkMarkerMap& map,
+                               const Point3_m& up_lab, const MarkerIkOptions& options = {});
+
+}  // namespace gait::capture

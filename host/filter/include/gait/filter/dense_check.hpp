@@ -1,0 +1,88 @@
+#pragma once
+/// \file
+/// The dense check: every constraint of the step model, evaluated at 1 kHz over a whole stride of a
+/// trajectory as it will be played (for a table: TablePlayer, i.e. the firmware's own interpolator).
+/// Collocation constrains the solution only at its collocation points; this check is what decides
+/// whether a table may be written. The limits checked are the physical ones (Γ_max without the
+/// optimiser's headroom, the sole shrunk by the requested ZMP margin, μ, F_min).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gait/dynamics/contact.hpp"
+#include "gait/filter/step_problem.hpp"
+
+namespace gait::filter {
+
+/// The firmware plays positions quantised to 1/16 servo unit (0.018°); through a 0.18 m leg that moves a
+/// sole by about 0.06 mm. A "sole on the ground" may be off by this much.
+constexpr double kGroundToleranceM = 0.5e-3;
+/// The dense check's sampling rate: 1 kHz resolves the 8 ms control tick eight times over.
+constexpr double kDenseCheckRateHz = 1000.0;
+
+struct CheckLimits {
+  double torque_max_nm = kAx12StallTorqueNm;
+  double mu = 0.5;
+  double min_normal_force_n = 0.0;
+  double zmp_margin_m = 0.0;
+  double sole_length_m = kSoleLengthM;
+  double sole_width_m = kSoleWidthM;
+  double swing_clearance_m = 0.0;
+  double foot_gap_m = 0.0;
+  double ground_tolerance_m = kGroundToleranceM;
+  double ground_tilt_rad = dynamics::ContactTolerances().ground_tilt_rad;
+  /// The limits a StepConfig asks for (without its optimiser margins).
+  static CheckLimits fromConfig(const StepConfig& config, double weight_n);
+};
+
+/// The joint state (model order) at stride time t, and which sole is the stance sole.
+using StateFn = std::function<dynamics::Support(double t_s, double* q_b, double* qd_b, double* qdd_b)>;
+
+/// The worst sample of one constraint.
+struct ConstraintCheck {
+  std::string name;   ///< e.g. "torque", "zmp_margin"
+  std::string unit;
+  bool upper = true;  ///< the constraint is value ≤ limit (else value ≥ limit)
+  double limit = 0.0;
+  double worst = 0.0; ///< the sample closest to (or furthest beyond) the limit
+  double time_s = 0.0;
+  std::string joint;  ///< for per-joint constraints
+  bool passed() const { return upper ? worst <= limit : worst >= limit; }
+  /// How far beyond the limit (positive = violated), in `unit`.
+  double excess() const { return upper ? worst - limit : limit - worst; }
+};
+
+struct DenseCheck {
+  int samples = 0;
+  std::vector<ConstraintCheck> checks;
+  bool passed() const;
+  const ConstraintCheck* find(const std::string& name) const;
+  /// One line per failed constraint: which, when, by how much.
+  std::string failureText() const;
+
+  // Summary numbers (the report's).
+  std::vector<std::string> joint_names;      ///< model order
+  std::vector<double> max_torque_ratio;      ///< max |Γ| / Γ_max per joint
+  std::vector<double> rms_deviation_deg;     ///< per joint against the reference (if one was given)
+  double min_zmp_margin_m = 0.0;             ///< negative: outside the sole
+  double max_friction_ratio = 0.0;
+  double min_normal_force_n = 0.0;
+  double max_interpolator_disagreement_units = 0.0;  ///< TablePlayer's integer vs float position
+
+  // Time series at the check rate, for the plots.
+  std::vector<double> time_s;
+  std::vector<int> support;                    ///< 0 right, 1 left
+  std::vector<std::vector<double>> torque_nm;  ///< [joint][sample]
+  std::vector<std::vector<double>> q_rad, q_ref_rad;
+  std::vector<double> zmp_x_m, zmp_y_m;        ///< in the stance sole's frame
+  std::vector<double> normal_force_n, tangential_force_n;
+};
+
+/// Samples [0, stride_s) at rate_hz plus the mid-step instants. `disagreement` (optional) receives, per
+/// sample, the interpolator disagreement of a TablePlayer; `reference` (optional) gives the RMS deviation.
+DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, const StateFn& state,
+                      const StateFn& reference = {}, const std::function<double()>& disagreement = {},
+                      double rate_hz = kDenseCheckRateHz);
+
+}  // namespace gait::filter

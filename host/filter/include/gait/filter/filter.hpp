@@ -1,0 +1,70 @@
+#pragma once
+/// \file
+/// The dynamics filter end to end: the retargeted stride → the step problem → SLSQP → the stride table →
+/// the dense check on that table, refined until the check passes: each refinement doubles the collocation
+/// intervals (the new points lie between the old ones, where the check found the violations) and
+/// tightens the optimiser's margin of every constraint that failed by the amount it failed by. If the
+/// check still fails after the last refinement, the result says which constraint failed, when and by how
+/// much, and carries no table.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gait/filter/dense_check.hpp"
+#include "gait/filter/solve.hpp"
+#include "gait/filter/step_problem.hpp"
+#include "gait/retarget/retarget.hpp"
+#include "gait/robot/servo_map.hpp"
+#include "gait/table.h"
+
+namespace gait::filter {
+
+/// Refinement rounds after the first solve: 25 → 49 → 97 → 193 collocation points.
+constexpr int kDefaultRefinements = 3;
+/// Human and robot leg lengths for the Froude-similar step time T_human·√(l_robot / l_human): the hip
+/// height of an adult (Winter's anthropometry: 0.53 of a 1.75 m stature) and the Bioloid's hip pitch
+/// axis above the sole (models/bioloid_typea/README.md: 0.2937 − 0.1155 m).
+constexpr double kHumanLegLengthM = 0.53 * 1.75;
+constexpr double kRobotLegLengthM = 0.2937 - 0.1155;
+
+struct FilterOptions {
+  StepConfig step;
+  SolverOptions solver;
+  int refinements = kDefaultRefinements;
+  std::uint16_t tick_us = GT_TICK_US_MAX;  ///< the table's control tick (the format's slowest, 125 Hz)
+  std::string table_name;
+};
+
+struct FilterResult {
+  bool passed = false;
+  std::vector<std::uint8_t> table;  ///< empty unless passed
+  StepConfig final_config;          ///< the collocation count and margins of the last solve
+  std::vector<double> x;            ///< its control points
+  StepSolution solution;            ///< of the last solve
+  int total_evaluations = 0;
+  double total_solve_time_s = 0.0;
+  int refinements_used = 0;
+  DenseCheck check;      ///< the filtered table
+  DenseCheck raw_check;  ///< the raw retarget, re-timed to the same step, for comparison
+  double human_step_s = 0.0;
+  double froude_step_s = 0.0;
+  std::string failure;  ///< when !passed: which constraint, when, by how much
+};
+
+/// One line of progress for stderr.
+using LogFn = std::function<void(const std::string&)>;
+
+FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& servos,
+                       const retarget::RobotTrajectory& raw, const FilterOptions& options, const LogFn& log = {});
+
+/// series.csv of a filter result, one row per dense-check sample (the plots' data): time, support, per
+/// joint the filtered q, the reference q, the filtered and the raw torque, then the filtered and raw ZMP
+/// (stance sole frame) and the stance foot's normal and tangential force.
+std::string seriesCsv(const FilterResult& result);
+
+/// report.json of a filter result (the fields issue 6 lists), pretty-printed, deterministic.
+std::string reportJson(const FilterResult& result, const FilterOptions& options);
+
+}  // namespace gait::filter

@@ -1,0 +1,189 @@
+#pragma once
+/// \file
+/// The dynamics filter's optimisation problem (paper §3.4, eq. 21), kept apart from the solver: one step
+/// in right single support of duration T, from a double-support pose q(0) to its mirror image
+/// q(T) = E q(0), q̇(T) = E q̇(0) (paper (vi)), so the next step is the mirror of this one and the stride
+/// loops without a seam.
+///
+/// Variables: the 12 leg joints as clamped cubic B-splines, K control points each (x[j·K + k], leg joint
+/// j in kLegJoints order). The arms hold a fixed, mirror-symmetric pose; they are part of the dynamics.
+///
+/// Cost: J = (1/T)∫‖q_ref − q_d‖² dt (eq. 21) + w_s · T⁴ · (1/T)∫‖q̈_d‖² dt. Both are quadratic forms
+/// in the control points and are integrated exactly by Gauss quadrature at construction. The second
+/// term is the only regularisation: it is off by default (the B-spline Gram matrix already makes J
+/// strictly convex); StepConfig::smoothing_weight documents when to use it.
+///
+/// Constraints at N collocation points t_i = i·T/(N−1), from contactInverseDynamics with the right sole
+/// flat at the world origin (which is constraint (iii)): normal force ≥ F_min; |F_t|² ≤ μ²F_n²; |Γ_j| ≤
+/// Γ_max(1 − margin) for the 12 leg joints (the paper's Γmax ∈ R¹²; the fixed arms need a few per cent
+/// of Γ_max, which the dense check verifies, and their 12 rows per collocation point would slow SLSQP's
+/// subproblem by a quarter); the ZMP inside the stance sole shrunk by the margin (as moments:
+/// −M_y ≤ x_max F_z etc., which is the ZMP bound for F_z > 0 and stays smooth when F_z is not); the four
+/// corners of the swing sole above the ground (and at least the clearance at mid-step); the swing sole
+/// clear of the stance sole sideways. Linear: the joint velocity limits on the velocity control points
+/// (convex hull: they hold over the whole step). Bounds: the joint position limits on the control
+/// points (the same argument). Equalities: q(T) = E q(0), q̇(T) = E q̇(0), and the swing sole flat on the
+/// ground at t = 0 (at t = T this then follows from the mirror map).
+///
+/// Gradients are exact: forward-mode AutoDiff through contactInverseDynamics in (q, q̇, q̈) of the 12 leg
+/// joints (36 directions), chained with the B-spline basis. Evaluating at a new x fills a cache that the
+/// cost and constraint callbacks share; every buffer is sized in the constructor.
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gait/dynamics/contact.hpp"
+#include "gait/filter/bspline.hpp"
+
+namespace gait::filter {
+
+/// The 12 leg joints the filter optimises, in Dynamixel ID order 7..18: right and left alternate, so
+/// the mirror partner of leg joint j is j ^ 1.
+constexpr int kLegJointCount = 12;
+const std::array<const char*, kLegJointCount>& legJointNames();
+constexpr int mirrorLegJoint(int leg_joint) { return leg_joint ^ 1; }
+
+/// The fewest collocation points: both ends and mid-step.
+constexpr int kMinCollocationPoints = 3;
+
+/// Standard gravity, for forces expressed as fractions of the robot's weight.
+constexpr double kGravityM_s2 = 9.81;
+
+/// AX-12A stall torque (ROBOTIS e-manual), the paper's Γmax; the URDF carries the same effort limit.
+constexpr double kAx12StallTorqueNm = 1.5;
+/// The Bioloid foot plate (models/bioloid_typea/README.md, the foot collision box), sole-frame centred.
+constexpr double kSoleLengthM = 0.101;
+constexpr double kSoleWidthM = 0.061;
+
+struct StepConfig {
+  double step_s = 1.0;          ///< T, the duration of one single-support step
+  int control_points = 8;       ///< K per leg joint: 12 × 8 = 96 variables by default
+  int collocation_points = 25;  ///< N, including both ends; odd, so that t = T/2 is one of them
+  double torque_max_nm = kAx12StallTorqueNm;  ///< Γ_max
+  /// The optimiser keeps |Γ| ≤ Γ_max·(1 − torque_margin): the headroom the torque needs between the
+  /// collocation points, where it is not constrained (the issue measured > 15 % overshoot at N = 25).
+  double torque_margin = 0.15;
+  double mu = 0.5;              ///< friction coefficient (paper: μ = 0.5)
+  /// F_min as a fraction of the robot's weight: the stance foot must stay firmly loaded, not just touch.
+  double min_normal_force_fraction = 0.2;
+  double zmp_margin_m = 0.005;  ///< distance the ZMP keeps from the sole's edge
+  double sole_length_m = kSoleLengthM;
+  double sole_width_m = kSoleWidthM;
+  /// The lowest corner of the swing sole at mid-step: enough to clear a floor seam or a carpet's pile.
+  double swing_clearance_m = 0.01;
+  /// Height the swing sole's corners keep above the ground at the interior collocation points. 0 asks
+  /// only that they stay above it; the refinement raises it when the dense check finds the sole dipping
+  /// below the ground between collocation points.
+  double swing_height_margin_m = 0.0;
+  /// Sideways gap kept between the swing sole and the stance sole (the hips are only 77 mm apart).
+  double foot_gap_m = 0.004;
+  /// Weight w_s of the acceleration regulariser (see the file comment); 0 disables it. A small value
+  /// (1e-5) smooths the torque between collocation points at a negligible tracking cost.
+  double smoothing_weight = 0.0;
+  /// Arm pose (rad), model order of the full joint vector; leg entries are ignored. Must be mirror
+  /// symmetric (each left arm joint equal to its right partner) for the stride to loop.
+  std::vector<double> fixed_q_b;
+};
+
+/// The reference q_ref of leg joint j (kLegJoints order) at time t in [0, T] of the step.
+using ReferenceFn = std::function<double(int leg_joint, double t_s)>;
+
+enum class ConstraintKind {
+  kNormalForce,    ///< F_min − F_n (N)
+  kFriction,       ///< (|F_t|² − μ²F_n²) / (m g) (N)
+  kTorque,         ///< |Γ| − Γ_max(1 − margin) (N·m)
+  kZmp,            ///< ZMP beyond the shrunk sole, times F_z / (m g) (m)
+  kSwingHeight,    ///< required height − swing sole corner height (m)
+  kFootGap,        ///< required gap − swing sole corner's lateral distance from the stance sole (m)
+  kJointVelocity,  ///< |velocity control point| − limit (rad/s)
+  kPeriodicPosition,  ///< q(T) − E q(0) (rad)
+  kPeriodicVelocity,  ///< q̇(T) − E q̇(0) (rad/s)
+  kSwingOnGround,     ///< swing sole height at t = 0 (m)
+  kSwingFlat,         ///< swing sole tilt component at t = 0 (rad)
+};
+const char* constraintKindName(ConstraintKind kind);
+
+/// What one row of the constraint vector means. Rows are scaled to order 1 for the solver:
+/// physical value = row value × scale (in `unit`).
+struct ConstraintInfo {
+  ConstraintKind kind;
+  int joint = -1;         ///< model joint index (torque), leg joint (velocity, periodicity), or -1
+  double time_s = 0.0;    ///< collocation time, or −1 for rows not tied to a time
+  double scale = 1.0;
+  const char* unit = "";
+};
+
+class StepProblem {
+ public:
+  StepProblem(const dynamics::Biped& biped, const StepConfig& config, const ReferenceFn& reference);
+  ~StepProblem();
+  StepProblem(const StepProblem&) = delete;
+  StepProblem& operator=(const StepProblem&) = delete;
+
+  const StepConfig& config() const { return config_; }
+  const ClampedCubicBSpline& spline() const { return spline_; }
+  const dynamics::Biped& biped() const { return biped_; }
+  int variable_count() const { return kLegJointCount * config_.control_points; }
+  int inequality_count() const { return static_cast<int>(inequality_info_.size()); }
+  int equality_count() const { return static_cast<int>(equality_info_.size()); }
+  const std::vector<ConstraintInfo>& inequality_info() const { return inequality_info_; }
+  const std::vector<ConstraintInfo>& equality_info() const { return equality_info_; }
+  const std::vector<double>& lower_bounds() const { return lower_; }
+  const std::vector<double>& upper_bounds() const { return upper_; }
+  /// Model index (into q_b) of each leg joint.
+  const std::array<int, kLegJointCount>& legModelIndex() const { return leg_model_index_; }
+  double weight_n() const { return weight_n_; }
+
+  /// The cost J (rad²) and, if grad is not null, its gradient.
+  double cost(const double* x, double* grad);
+  /// The tracking part of J alone, eq. 21 (rad²).
+  double trackingCost(const double* x) const;
+  /// The scaled inequality rows g(x) ≤ 0 and, if jac is not null, their Jacobian (row-major, m × n).
+  void inequalities(const double* x, double* g, double* jac);
+  /// The scaled equality rows h(x) = 0 and their Jacobian.
+  void equalities(const double* x, double* h, double* jac);
+  /// The largest violation over all rows, in scaled units (0 if feasible), and which row.
+  double maxViolation(const double* x, const ConstraintInfo** worst = nullptr);
+
+  /// The least-squares B-spline fit of the reference: the unconstrained minimiser of J, clamped into
+  /// the bounds.
+  std::vector<double> referenceFit() const;
+  /// The full joint state (model order) at time t for variables x.
+  void jointState(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const;
+
+  /// Times of the collocation points.
+  const std::vector<double>& collocationTimes() const { return times_; }
+
+ private:
+  struct AutoDiffState;  // the AutoDiff model and scratch, kept out of this header
+  void evaluate(const double* x);
+
+  dynamics::Biped biped_;
+  StepConfig config_;
+  ClampedCubicBSpline spline_;
+  std::array<int, kLegJointCount> leg_model_index_{};
+  double weight_n_ = 0.0;
+  std::vector<double> times_;
+  std::vector<BasisSample> basis_;       // at each collocation time
+  std::vector<double> lower_, upper_;
+  std::vector<ConstraintInfo> inequality_info_, equality_info_;
+  // Cost: J = Σ_j c_jᵀ Q c_j − 2 b_jᵀ c_j + r_j, Q = G + w_s T⁴ R.
+  std::vector<double> gram_, quad_;                 // K × K, row-major: G and Q
+  std::vector<double> linear_;                      // 12 × K: b_j
+  std::vector<double> constant_;                    // 12: r_j
+  // Cache of the point evaluations: per collocation point, the point rows and their derivatives with
+  // respect to (q, q̇, q̈) of the 12 leg joints.
+  int rows_per_point_ = 0;
+  std::vector<double> cached_x_;
+  bool cache_valid_ = false;
+  std::vector<double> point_value_;   // N × rows_per_point
+  std::vector<double> point_deriv_;   // N × rows_per_point × 36
+  std::vector<double> g_buffer_, h_buffer_;  // for maxViolation
+  std::unique_ptr<AutoDiffState> ad_;
+};
+
+}  // namespace gait::filter

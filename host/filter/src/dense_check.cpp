@@ -1,0 +1,191 @@
+#include "gait/filter/dense_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "gait/common/angles.hpp"
+
+namespace gait::filter {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Tracks the worst sample of one constraint.
+struct Tracker {
+  ConstraintCheck check;
+  bool any = false;
+  void add(double value, double t_s, const std::string& joint = {}) {
+    // Not a number (no ZMP without a normal force) counts as the worst possible value.
+    if (std::isnan(value)) value = check.upper ? kInfinity : -kInfinity;
+    if (!any || (check.upper ? value > check.worst : value < check.worst)) {
+      check.worst = value;
+      check.time_s = t_s;
+      check.joint = joint;
+      any = true;
+    }
+  }
+};
+
+Tracker tracker(const char* name, const char* unit, bool upper, double limit) {
+  Tracker t;
+  t.check.name = name;
+  t.check.unit = unit;
+  t.check.upper = upper;
+  t.check.limit = limit;
+  return t;
+}
+
+}  // namespace
+
+CheckLimits CheckLimits::fromConfig(const StepConfig& config, double weight_n) {
+  CheckLimits limits;
+  limits.torque_max_nm = config.torque_max_nm;
+  limits.mu = config.mu;
+  limits.min_normal_force_n = config.min_normal_force_fraction * weight_n;
+  limits.zmp_margin_m = config.zmp_margin_m;
+  limits.sole_length_m = config.sole_length_m;
+  limits.sole_width_m = config.sole_width_m;
+  limits.swing_clearance_m = config.swing_clearance_m;
+  limits.foot_gap_m = config.foot_gap_m;
+  return limits;
+}
+
+bool DenseCheck::passed() const {
+  return std::all_of(checks.begin(), checks.end(), [](const ConstraintCheck& c) { return c.passed(); });
+}
+
+const ConstraintCheck* DenseCheck::find(const std::string& name) const {
+  for (const ConstraintCheck& c : checks)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::string DenseCheck::failureText() const {
+  std::ostringstream text;
+  text.precision(4);
+  for (const ConstraintCheck& c : checks) {
+    if (c.passed()) continue;
+    text << c.name << (c.joint.empty() ? "" : " (" + c.joint + ")") << ": " << c.worst << " " << c.unit << " at t = "
+         << c.time_s << " s, limit " << (c.upper ? "<= " : ">= ") << c.limit << " " << c.unit << ", beyond it by "
+         << c.excess() << " " << c.unit << "\n";
+  }
+  return text.str();
+}
+
+DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, const StateFn& state,
+                      const StateFn& reference, const std::function<double()>& disagreement, double rate_hz) {
+  const dynamics::Model& model = biped.model;
+  const int nj = biped.nj();
+  dynamics::ContactData cd(model);
+  const dynamics::SE3Tpl<double> stance_pose;  // the stance sole defines the world frame
+  Eigen::VectorXd q(nj), qd(nj), qdd(nj), q_ref(nj), qd_ref(nj), qdd_ref(nj);
+  const double half_l = 0.5 * limits.sole_length_m, half_w = 0.5 * limits.sole_width_m;
+
+  Tracker torque = tracker("torque", "N·m", true, limits.torque_max_nm);
+  Tracker normal = tracker("normal_force", "N", false, limits.min_normal_force_n);
+  Tracker friction = tracker("friction_ratio", "", true, limits.mu);
+  Tracker zmp = tracker("zmp_margin", "m", false, limits.zmp_margin_m);
+  Tracker position = tracker("joint_position_beyond_limit", "rad", true, 0.0);
+  Tracker velocity = tracker("joint_speed_over_limit", "rad/s", true, 0.0);
+  Tracker height = tracker("swing_sole_height", "m", false, -limits.ground_tolerance_m);
+  Tracker clearance = tracker("swing_clearance_mid_step", "m", false, limits.swing_clearance_m - limits.ground_tolerance_m);
+  Tracker gap = tracker("foot_gap", "m", false, limits.foot_gap_m - limits.ground_tolerance_m);
+  Tracker touchdown = tracker("swing_sole_off_ground_at_step_ends", "m", true, limits.ground_tolerance_m);
+  Tracker tilt = tracker("swing_sole_tilt_at_step_ends", "rad", true, limits.ground_tilt_rad);
+
+  DenseCheck out;
+  out.joint_names.resize(nj);
+  for (int m = 0; m < nj; ++m) out.joint_names[m] = model.bodies[m + 1].joint_name;
+  out.max_torque_ratio.assign(nj, 0.0);
+  out.torque_nm.assign(nj, {});
+  out.q_rad.assign(nj, {});
+  if (reference) out.q_ref_rad.assign(nj, {});
+  std::vector<double> squared_deviation(nj, 0.0);
+  out.min_zmp_margin_m = kInfinity;
+  out.min_normal_force_n = kInfinity;
+
+  const double stride_s = 2.0 * step_s;
+  const auto sample_count = static_cast<int>(std::llround(stride_s * rate_hz));
+  // The regular samples, then the mid-step instants and the step ends, where the swing sole must be
+  // clear of the ground, and on it.
+  std::vector<double> times;
+  for (int k = 0; k < sample_count; ++k) times.push_back(k / rate_hz);
+  const std::size_t regular = times.size();
+  for (double t : {0.5 * step_s, 1.5 * step_s}) times.push_back(t);
+  for (double t : {0.0, step_s}) times.push_back(t);
+
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const double t = times[k];
+    const dynamics::Support support = state(t, q.data(), qd.data(), qdd.data());
+    const bool right = support == dynamics::Support::kRight;
+    const int swing_frame = right ? biped.left_sole : biped.right_sole;
+    const auto& s = dynamics::contactInverseDynamics(biped, cd, support, stance_pose, q, qd, qdd);
+    const dynamics::FootContactTpl<double>& foot = right ? s.right : s.left;
+    const dynamics::SE3Tpl<double> swing = dynamics::framePlacement(model, cd.data, swing_frame);
+    // Corners of the swing sole: lowest height, and the smallest lateral distance from the stance sole.
+    double min_z = kInfinity, min_gap = kInfinity;
+    const double outward = right ? 1.0 : -1.0;  // the swing foot lies on +y of a right stance foot
+    for (double sx : {-1.0, 1.0})
+      for (double sy : {-1.0, 1.0}) {
+        const Eigen::Vector3d corner = swing.translation + swing.rotation * Eigen::Vector3d(sx * half_l, sy * half_w, 0.0);
+        min_z = std::min(min_z, corner.z());
+        min_gap = std::min(min_gap, outward * corner.y() - half_w);
+      }
+    if (k >= regular + 2) {  // a step end: the swing sole touches down flat
+      touchdown.add(std::abs(swing.translation.z()), t);
+      tilt.add(std::acos(std::clamp(swing.rotation(2, 2), -1.0, 1.0)), t);
+      continue;
+    }
+    if (k >= regular) {  // a mid-step instant
+      clearance.add(min_z, t);
+      continue;
+    }
+    height.add(min_z, t);
+    gap.add(min_gap, t);
+    for (int m = 0; m < nj; ++m) {
+      const auto& body = model.bodies[m + 1];
+      torque.add(std::abs(s.tau_nm[m]), t, body.joint_name);
+      out.max_torque_ratio[m] = std::max(out.max_torque_ratio[m], std::abs(s.tau_nm[m]) / limits.torque_max_nm);
+      position.add(std::max(q[m] - body.upper_rad, body.lower_rad - q[m]), t, body.joint_name);
+      velocity.add(std::abs(qd[m]) - body.velocity_rad_s, t, body.joint_name);
+      out.torque_nm[m].push_back(s.tau_nm[m]);
+      out.q_rad[m].push_back(q[m]);
+    }
+    normal.add(foot.normal_force_n, t);
+    friction.add(foot.friction_ratio, t);
+    const double zx = s.zmp_world_m.x(), zy = s.zmp_world_m.y();
+    const double margin = std::isfinite(zx) && std::isfinite(zy) ? std::min(half_l - std::abs(zx), half_w - std::abs(zy))
+                                                                  : -kInfinity;
+    zmp.add(margin, t);
+    out.min_zmp_margin_m = std::min(out.min_zmp_margin_m, margin);
+    out.max_friction_ratio = std::max(out.max_friction_ratio, foot.friction_ratio);
+    out.min_normal_force_n = std::min(out.min_normal_force_n, foot.normal_force_n);
+    if (disagreement)
+      out.max_interpolator_disagreement_units = std::max(out.max_interpolator_disagreement_units, disagreement());
+    if (reference) {
+      reference(t, q_ref.data(), qd_ref.data(), qdd_ref.data());
+      for (int m = 0; m < nj; ++m) {
+        squared_deviation[m] += (q[m] - q_ref[m]) * (q[m] - q_ref[m]);
+        out.q_ref_rad[m].push_back(q_ref[m]);
+      }
+    }
+    out.time_s.push_back(t);
+    out.support.push_back(right ? 0 : 1);
+    out.zmp_x_m.push_back(zx);
+    out.zmp_y_m.push_back(zy);
+    out.normal_force_n.push_back(foot.normal_force_n);
+    out.tangential_force_n.push_back(std::hypot(foot.wrench_world[0], foot.wrench_world[1]));
+  }
+  out.samples = static_cast<int>(regular);
+  if (reference) {
+    out.rms_deviation_deg.resize(nj);
+    for (int m = 0; m < nj; ++m) out.rms_deviation_deg[m] = deg_from_rad(std::sqrt(squared_deviation[m] / static_cast<double>(regular)));
+  }
+  for (Tracker* t : {&torque, &normal, &friction, &zmp, &position, &velocity, &height, &clearance, &gap, &touchdown, &tilt})
+    out.checks.push_back(t->check);
+  return out;
+}
+
+}  // namespace gait::filter

@@ -1,0 +1,272 @@
+#include "gait/filter/filter.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "gait/filter/reference.hpp"
+#include "gait/filter/stride_table.hpp"
+
+namespace gait::filter {
+namespace {
+
+constexpr double kMicrosPerSecond = 1e6;
+/// Progress goes to the log every this many evaluations (and at the last).
+constexpr int kLogEvery = 5;
+/// The crouch of the fallback start (rad): hip and ankle pitch back, knee bent, as the stock RoboPlus
+/// Init pose but shallower, so that the legs keep their reach for the step.
+constexpr double kCrouchHipRad = -0.3;
+constexpr double kCrouchKneeRad = 0.6;
+constexpr double kCrouchAnkleRad = -0.3;
+/// Extra tightening on top of a failed constraint's excess, so one refinement does not land exactly on
+/// the limit again: 2 % of the limit's scale.
+constexpr double kTighteningFraction = 0.02;
+/// Tightening stops here: a torque margin above 90 % or a friction coefficient below a tenth of the
+/// requested one would no longer describe the robot, only the optimiser's struggle.
+constexpr double kTorqueMarginMax = 0.9;
+constexpr double kFrictionFloorFraction = 0.1;
+
+std::string fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+// A symmetric crouch held still: it meets the mirror conditions and the swing sole lies flat at t = 0,
+// whatever the reference looks like. The solver then moves the weight over the stance foot.
+std::vector<double> crouchStart(const StepProblem& problem) {
+  const int K = problem.config().control_points;
+  std::vector<double> x(problem.variable_count(), 0.0);
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const std::string name = legJointNames()[j];
+    double q = 0.0;
+    if (name.find("hip_swing") != std::string::npos) q = kCrouchHipRad;
+    if (name.find("knee") != std::string::npos) q = kCrouchKneeRad;
+    if (name.find("ankle_swing") != std::string::npos) q = kCrouchAnkleRad;
+    for (int k = 0; k < K; ++k) x[j * K + k] = q;
+  }
+  return x;
+}
+
+// Tightens the optimiser's margins of the constraints the dense check found violated.
+void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
+  for (const ConstraintCheck& c : check.checks) {
+    if (c.passed()) continue;
+    const double excess = c.excess();
+    if (c.name == "torque") config.torque_margin = std::min(kTorqueMarginMax, config.torque_margin + excess / c.limit + kTighteningFraction);
+    if (c.name == "zmp_margin") config.zmp_margin_m += excess + kTighteningFraction * config.sole_width_m;
+    if (c.name == "friction_ratio") config.mu = std::max(kFrictionFloorFraction * config.mu, config.mu - excess - kTighteningFraction * config.mu);
+    if (c.name == "normal_force") config.min_normal_force_fraction += excess / weight_n + kTighteningFraction;
+    if (c.name == "swing_sole_height") config.swing_height_margin_m += excess + kTighteningFraction * config.sole_width_m;
+    if (c.name == "swing_clearance_mid_step") config.swing_clearance_m += excess + kTighteningFraction * config.sole_width_m;
+    if (c.name == "foot_gap") config.foot_gap_m += excess + kTighteningFraction * config.sole_width_m;
+  }
+}
+
+}  // namespace
+
+FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& servos,
+                       const retarget::RobotTrajectory& raw, const FilterOptions& options, const LogFn& log) {
+  const auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+  const dynamics::Model& model = biped.model;
+  const double T = options.step.step_s;
+  const double weight_n = model.totalMass() * kGravityM_s2;
+  FilterResult result;
+  result.human_step_s = 0.5 * raw.human_period_s;
+  result.froude_step_s = result.human_step_s * std::sqrt(kRobotLegLengthM / kHumanLegLengthM);
+
+  const RetargetReference reference(raw, model, T);
+  const StateFn reference_state = [&](double t, double* q, double* qd, double* qdd) {
+    reference.state(t, q, qd, qdd);
+    return t < T ? dynamics::Support::kRight : dynamics::Support::kLeft;
+  };
+  const CheckLimits limits = CheckLimits::fromConfig(options.step, weight_n);
+  result.raw_check = denseCheck(biped, limits, T, reference_state, reference_state);
+
+  StepConfig config = options.step;
+  std::vector<double> x;
+  for (int round = 0; round <= options.refinements; ++round) {
+    StepProblem problem(biped, config, reference.stepFunction());
+    say("filter: round " + std::to_string(round) + ", " + std::to_string(problem.variable_count()) + " variables, " +
+        std::to_string(config.collocation_points) + " collocation points, torque margin " +
+        fixed(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed(1000 * config.zmp_margin_m, 1) +
+        " mm, swing sole height margin " + fixed(1000 * config.swing_height_margin_m, 1) + " mm");
+    const ProgressCallback progress = [&](const SolveProgress& p) {
+      if (p.evaluation % kLogEvery == 0 || p.evaluation == 1)
+        say("filter:   iteration " + std::to_string(p.evaluation) + "  cost " + fixed(p.cost, 6) + " rad²  largest violation " +
+            fixed(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
+    };
+    bool from_reference = x.empty();
+    if (from_reference) x = problem.referenceFit();
+    StepSolution solution = solveStep(problem, x, options.solver, progress);
+    result.total_evaluations += solution.evaluations;
+    result.total_solve_time_s += solution.solve_time_s;
+    if (!solution.feasible && from_reference) {
+      say("filter: no feasible step from the reference (largest violation " + fixed(solution.max_violation, 4) +
+          "); restarting from a symmetric crouch");
+      solution = solveStep(problem, crouchStart(problem), options.solver, progress);
+      result.total_evaluations += solution.evaluations;
+      result.total_solve_time_s += solution.solve_time_s;
+    }
+    say("filter: " + solution.status + " after " + std::to_string(solution.evaluations) + " evaluations, " +
+        fixed(solution.solve_time_s, 2) + " s, cost " + fixed(solution.cost, 6) + " rad²");
+    result.solution = solution;
+    result.final_config = config;
+    result.refinements_used = round;
+    x = solution.x;
+    result.x = x;
+    if (!solution.feasible) {
+      const ConstraintInfo* worst = nullptr;
+      const double v = problem.maxViolation(x.data(), &worst);
+      std::ostringstream text;
+      text << "the optimiser found no step that meets every constraint at the collocation points: the largest violation is "
+           << (worst ? constraintKindName(worst->kind) : "?");
+      if (worst != nullptr && worst->joint >= 0) {
+        // Torque rows name a model joint; velocity and periodicity rows a leg joint.
+        const bool model_joint = worst->kind == ConstraintKind::kTorque;
+        text << " of " << (model_joint ? model.bodies[worst->joint + 1].joint_name : std::string(legJointNames()[worst->joint]));
+      }
+      if (worst != nullptr && worst->time_s >= 0.0) text << " at t = " << fixed(worst->time_s, 3) << " s";
+      if (worst != nullptr) text << ", " << v * worst->scale << " " << worst->unit << " beyond its limit";
+      result.failure = text.str();
+      return result;
+    }
+    std::vector<std::uint8_t> table = writeStrideTable(problem, x, servos, options.table_name, options.tick_us);
+    TablePlayer player(table, servos, model);
+    double disagreement = 0.0;
+    const StateFn played = [&](double t, double* q, double* qd, double* qdd) {
+      disagreement = player.state(static_cast<std::uint32_t>(std::llround(t * kMicrosPerSecond)), q, qd, qdd);
+      return t < T ? dynamics::Support::kRight : dynamics::Support::kLeft;
+    };
+    result.check = denseCheck(biped, limits, T, played, reference_state, [&] { return disagreement; });
+    if (result.check.passed()) {
+      say("filter: the dense check passes (" + std::to_string(result.check.samples) + " samples at 1 kHz)");
+      result.passed = true;
+      result.table = std::move(table);
+      return result;
+    }
+    say("filter: the dense check fails:\n" + result.check.failureText());
+    tighten(config, result.check, weight_n);
+    config.collocation_points = 2 * (config.collocation_points - 1) + 1;
+  }
+  result.failure = "the dense check of the played table still fails after " + std::to_string(options.refinements) +
+                   " refinements:\n" + result.check.failureText();
+  return result;
+}
+
+namespace {
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+std::string quotedJson(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+void perJoint(std::ostringstream& o, const char* key, const DenseCheck& check, const std::vector<double>& values,
+              double factor, const char* indent) {
+  o << indent << quotedJson(key) << ": {";
+  for (std::size_t m = 0; m < values.size(); ++m)
+    o << (m ? ", " : "") << quotedJson(check.joint_names[m]) << ": " << number(values[m] * factor);
+  o << "}";
+}
+
+void gaitSummary(std::ostringstream& o, const DenseCheck& check, const char* indent) {
+  const std::string in = std::string(indent) + "  ";
+  o << "{\n";
+  perJoint(o, "rms_deviation_deg", check, check.rms_deviation_deg, 1.0, in.c_str());
+  o << ",\n";
+  perJoint(o, "max_torque_ratio", check, check.max_torque_ratio, 1.0, in.c_str());
+  o << ",\n";
+  double worst_ratio = 0.0;
+  for (double r : check.max_torque_ratio) worst_ratio = std::max(worst_ratio, r);
+  o << in << "\"max_torque_ratio_all\": " << number(worst_ratio) << ",\n";
+  o << in << "\"min_zmp_margin_mm\": " << number(1000.0 * check.min_zmp_margin_m) << ",\n";
+  o << in << "\"max_friction_ratio\": " << number(check.max_friction_ratio) << ",\n";
+  o << in << "\"min_normal_force_n\": " << number(check.min_normal_force_n) << ",\n";
+  o << in << "\"dense_check_passed\": " << (check.passed() ? "true" : "false") << ",\n";
+  o << in << "\"checks\": [";
+  for (std::size_t k = 0; k < check.checks.size(); ++k) {
+    const ConstraintCheck& c = check.checks[k];
+    o << (k ? "," : "") << "\n" << in << "  {\"name\": " << quotedJson(c.name) << ", \"unit\": " << quotedJson(c.unit)
+      << ", \"bound\": " << quotedJson(c.upper ? "max" : "min") << ", \"limit\": " << number(c.limit)
+      << ", \"worst\": " << number(c.worst) << ", \"time_s\": " << number(c.time_s)
+      << ", \"joint\": " << quotedJson(c.joint) << ", \"passed\": " << (c.passed() ? "true" : "false") << "}";
+  }
+  o << "\n" << in << "]\n" << indent << "}";
+}
+
+}  // namespace
+
+std::string seriesCsv(const FilterResult& r) {
+  const DenseCheck& f = r.check;
+  const DenseCheck& raw = r.raw_check;
+  std::ostringstream o;
+  o << "time_s,support";
+  for (const std::string& name : f.joint_names) o << ",q_" << name << "_rad";
+  for (const std::string& name : f.joint_names) o << ",qref_" << name << "_rad";
+  for (const std::string& name : f.joint_names) o << ",tau_" << name << "_nm";
+  for (const std::string& name : f.joint_names) o << ",rawtau_" << name << "_nm";
+  o << ",zmp_x_m,zmp_y_m,raw_zmp_x_m,raw_zmp_y_m,normal_force_n,tangential_force_n,raw_normal_force_n,"
+       "raw_tangential_force_n\n";
+  const std::size_t n = std::min(f.time_s.size(), raw.time_s.size());
+  const std::size_t nj = f.joint_names.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    o << number(f.time_s[k]) << "," << (f.support[k] == 0 ? "right" : "left");
+    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.q_rad[m][k]);
+    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.q_ref_rad.empty() ? 0.0 : f.q_ref_rad[m][k]);
+    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.torque_nm[m][k]);
+    for (std::size_t m = 0; m < nj; ++m) o << "," << number(raw.torque_nm[m][k]);
+    o << "," << number(f.zmp_x_m[k]) << "," << number(f.zmp_y_m[k]) << "," << number(raw.zmp_x_m[k]) << ","
+      << number(raw.zmp_y_m[k]) << "," << number(f.normal_force_n[k]) << "," << number(f.tangential_force_n[k]) << ","
+      << number(raw.normal_force_n[k]) << "," << number(raw.tangential_force_n[k]) << "\n";
+  }
+  return o.str();
+}
+
+std::string reportJson(const FilterResult& r, const FilterOptions& options) {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"passed\": " << (r.passed ? "true" : "false") << ",\n";
+  o << "  \"failure\": " << quotedJson(r.failure) << ",\n";
+  o << "  \"step_s\": " << number(options.step.step_s) << ",\n";
+  o << "  \"stride_s\": " << number(2.0 * options.step.step_s) << ",\n";
+  o << "  \"human_step_s\": " << number(r.human_step_s) << ",\n";
+  o << "  \"froude_step_s\": " << number(r.froude_step_s) << ",\n";
+  o << "  \"control_points_per_joint\": " << options.step.control_points << ",\n";
+  o << "  \"variables\": " << kLegJointCount * options.step.control_points << ",\n";
+  o << "  \"collocation_points\": " << r.final_config.collocation_points << ",\n";
+  o << "  \"refinements\": " << r.refinements_used << ",\n";
+  o << "  \"torque_max_nm\": " << number(options.step.torque_max_nm) << ",\n";
+  o << "  \"optimiser_torque_margin\": " << number(r.final_config.torque_margin) << ",\n";
+  o << "  \"mu\": " << number(options.step.mu) << ",\n";
+  o << "  \"zmp_margin_mm\": " << number(1000.0 * options.step.zmp_margin_m) << ",\n";
+  o << "  \"solve_time_s\": " << number(r.total_solve_time_s) << ",\n";
+  o << "  \"iterations\": " << r.total_evaluations << ",\n";
+  o << "  \"tracking_cost_rad2\": " << number(r.solution.tracking_cost) << ",\n";
+  o << "  \"solver_status\": " << quotedJson(r.solution.status) << ",\n";
+  o << "  \"max_interpolator_disagreement_units\": " << number(r.check.max_interpolator_disagreement_units) << ",\n";
+  o << "  \"filtered\": ";
+  gaitSummary(o, r.check, "  ");
+  o << ",\n  \"raw_retarget\": ";
+  gaitSummary(o, r.raw_check, "  ");
+  o << "\n}\n";
+  return o.str();
+}
+
+}  // namespace gait::filter

@@ -1,0 +1,461 @@
+#include "gait/filter/step_problem.hpp"
+
+#include <Eigen/Cholesky>
+#include <unsupported/Eigen/AutoDiff>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace gait::filter {
+namespace {
+
+// AutoDiff directions: q, q̇, q̈ of the 12 leg joints. A fixed size keeps the derivative vectors on the
+// stack, so the point evaluation never touches the heap.
+constexpr int kStateDerivs = 3 * kLegJointCount;
+using Derivs = Eigen::Matrix<double, kStateDerivs, 1>;
+using AD = Eigen::AutoDiffScalar<Derivs>;
+
+// Rows of one collocation point (see the file comment of step_problem.hpp).
+constexpr int kRowNormal = 0;
+constexpr int kRowFriction = 1;
+constexpr int kRowTorque = 2;  // 2 rows per joint: +Γ, −Γ
+constexpr int kSoleCorners = 4;
+// The corner signs (x, y) of the sole rectangle.
+constexpr std::array<std::array<double, 2>, kSoleCorners> kCornerSign = {{{1, 1}, {1, -1}, {-1, 1}, {-1, -1}}};
+
+// Rows are scaled so that 1 is a physically relevant amount: a centimetre for positions.
+constexpr double kLengthScaleM = 0.01;
+
+// Composite Gauss–Legendre, 5 nodes (exact to degree 9) on each of kQuadratureSubdivisions pieces of a
+// knot span: products of two cubic basis functions (degree 6) are integrated exactly, the reference
+// (a spline on another grid) to well below a micro-radian².
+constexpr int kQuadratureSubdivisions = 4;
+constexpr std::array<double, 5> kGaussNode = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                                              0.9061798459386640};
+constexpr std::array<double, 5> kGaussWeight = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                                                0.2369268850561891, 0.2369268850561891};
+
+}  // namespace
+
+const std::array<const char*, kLegJointCount>& legJointNames() {
+  static const std::array<const char*, kLegJointCount> names = {
+      "r_hip_twist_joint", "l_hip_twist_joint", "r_hip_lateral_joint", "l_hip_lateral_joint",
+      "r_hip_swing_joint", "l_hip_swing_joint", "r_knee_joint",        "l_knee_joint",
+      "r_ankle_swing_joint", "l_ankle_swing_joint", "r_ankle_lateral_joint", "l_ankle_lateral_joint"};
+  return names;
+}
+
+const char* constraintKindName(ConstraintKind kind) {
+  switch (kind) {
+    case ConstraintKind::kNormalForce: return "normal_force";
+    case ConstraintKind::kFriction: return "friction";
+    case ConstraintKind::kTorque: return "torque";
+    case ConstraintKind::kZmp: return "zmp";
+    case ConstraintKind::kSwingHeight: return "swing_height";
+    case ConstraintKind::kFootGap: return "foot_gap";
+    case ConstraintKind::kJointVelocity: return "joint_velocity";
+    case ConstraintKind::kPeriodicPosition: return "periodic_position";
+    case ConstraintKind::kPeriodicVelocity: return "periodic_velocity";
+    case ConstraintKind::kSwingOnGround: return "swing_on_ground";
+    case ConstraintKind::kSwingFlat: return "swing_flat";
+  }
+  return "?";
+}
+
+struct StepProblem::AutoDiffState {
+  explicit AutoDiffState(const dynamics::Biped& source)
+      : biped(source.cast<AD>()),
+        cd(this->biped.model),
+        q(dynamics::VectorX<AD>::Zero(source.nj())),
+        qd(dynamics::VectorX<AD>::Zero(source.nj())),
+        qdd(dynamics::VectorX<AD>::Zero(source.nj())) {}
+  dynamics::BipedTpl<AD> biped;
+  dynamics::ContactDataTpl<AD> cd;
+  dynamics::VectorX<AD> q, qd, qdd;
+  dynamics::SE3Tpl<AD> stance;  // identity: the stance sole defines the world frame
+};
+
+namespace {
+// Rows of a point: normal, friction, 2 per joint, 4 ZMP, 4 heights, 4 gaps, then 3 equality rows
+// (swing height, two tilt components) used at t = 0 only.
+int pointRows(int nj) { return kRowTorque + 2 * nj + 3 * kSoleCorners + 3; }
+int rowZmp(int nj) { return kRowTorque + 2 * nj; }
+int rowHeight(int nj) { return rowZmp(nj) + kSoleCorners; }
+int rowGap(int nj) { return rowHeight(nj) + kSoleCorners; }
+int rowEquality(int nj) { return rowGap(nj) + kSoleCorners; }
+constexpr int kEqualityPointRows = 3;
+
+// An inequality row's source: a point row (point · rows + row), or a linear velocity row (−1 − index).
+}  // namespace
+
+StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config, const ReferenceFn& reference)
+    : biped_(biped), config_(config), spline_(config.step_s, config.control_points) {
+  const dynamics::Model& model = biped_.model;
+  const int nj = biped_.nj();
+  if (config.collocation_points < kMinCollocationPoints || config.collocation_points % 2 == 0)
+    throw std::invalid_argument("the number of collocation points must be odd and at least 3 (t = T/2 is one)");
+  if (!(config.torque_max_nm > 0.0) || !(config.torque_margin >= 0.0 && config.torque_margin < 1.0))
+    throw std::invalid_argument("the torque limit must be positive and its margin in [0, 1)");
+  if (!(config.mu > 0.0)) throw std::invalid_argument("the friction coefficient must be positive");
+  if (!(config.zmp_margin_m >= 0.0) || 2.0 * config.zmp_margin_m >= std::min(config.sole_length_m, config.sole_width_m))
+    throw std::invalid_argument("the ZMP margin must be non-negative and leave part of the sole");
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const int body = model.bodyIndex(legJointNames()[j]);
+    if (body < 0) throw std::invalid_argument(model.source + ": the leg joint " + legJointNames()[j] + " is missing");
+    leg_model_index_[j] = body - 1;
+  }
+  if (config_.fixed_q_b.empty()) config_.fixed_q_b.assign(nj, 0.0);
+  if (static_cast<int>(config_.fixed_q_b.size()) != nj)
+    throw std::invalid_argument("the fixed pose has " + std::to_string(config_.fixed_q_b.size()) + " joints, the model " +
+                                std::to_string(nj));
+  // The mirror map swaps r_/l_ joints; the fixed joints must be their own mirror image.
+  for (int m = 0; m < nj; ++m) {
+    const std::string& name = model.bodies[m + 1].joint_name;
+    if (name.rfind("r_", 0) != 0) continue;
+    const int partner = model.bodyIndex("l_" + name.substr(2));
+    if (partner > 0 && std::abs(config_.fixed_q_b[m] - config_.fixed_q_b[partner - 1]) > 0.0 &&
+        std::find(leg_model_index_.begin(), leg_model_index_.end(), m) == leg_model_index_.end())
+      throw std::invalid_argument("the arm pose is not mirror symmetric at " + name);
+  }
+  weight_n_ = model.totalMass() * kGravityM_s2;
+  const int K = config.control_points;
+  const int n = variable_count();
+  const int N = config.collocation_points;
+
+  // Bounds: joint position limits on the control points (convex hull).
+  lower_.resize(n);
+  upper_.resize(n);
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const auto& body = model.bodies[leg_model_index_[j] + 1];
+    for (int k = 0; k < K; ++k) {
+      lower_[j * K + k] = body.lower_rad;
+      upper_[j * K + k] = body.upper_rad;
+    }
+  }
+
+  // Collocation points.
+  times_.resize(N);
+  basis_.resize(N);
+  for (int i = 0; i < N; ++i) {
+    times_[i] = config.step_s * i / (N - 1);
+    basis_[i] = spline_.basis(times_[i]);
+  }
+
+  // Inequality rows.
+  rows_per_point_ = pointRows(nj);
+  const double torque_scale = config.torque_max_nm;
+  for (int i = 0; i < N; ++i) {
+    const double t = times_[i];
+    inequality_info_.push_back({ConstraintKind::kNormalForce, -1, t, weight_n_, "N"});
+    inequality_info_.push_back({ConstraintKind::kFriction, -1, t, weight_n_, "N (|Ft|²−μ²Fn² over mg)"});
+    for (int j = 0; j < kLegJointCount; ++j) {
+      inequality_info_.push_back({ConstraintKind::kTorque, leg_model_index_[j], t, torque_scale, "N·m"});
+      inequality_info_.push_back({ConstraintKind::kTorque, leg_model_index_[j], t, torque_scale, "N·m"});
+    }
+    for (int c = 0; c < kSoleCorners; ++c) inequality_info_.push_back({ConstraintKind::kZmp, -1, t, kLengthScaleM, "m"});
+    const bool end_point = i == 0 || i == N - 1;  // there the swing sole is on the ground (equalities)
+    if (!end_point)
+      for (int c = 0; c < kSoleCorners; ++c)
+        inequality_info_.push_back({ConstraintKind::kSwingHeight, -1, t, kLengthScaleM, "m"});
+    for (int c = 0; c < kSoleCorners; ++c)
+      inequality_info_.push_back({ConstraintKind::kFootGap, -1, t, kLengthScaleM, "m"});
+  }
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const double limit = model.bodies[leg_model_index_[j] + 1].velocity_rad_s;
+    for (int k = 0; k + 1 < K; ++k) {
+      inequality_info_.push_back({ConstraintKind::kJointVelocity, j, -1.0, limit, "rad/s"});
+      inequality_info_.push_back({ConstraintKind::kJointVelocity, j, -1.0, limit, "rad/s"});
+    }
+  }
+  for (int j = 0; j < kLegJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicPosition, j, -1.0, 1.0, "rad"});
+  for (int j = 0; j < kLegJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicVelocity, j, -1.0, 1.0, "rad/s"});
+  equality_info_.push_back({ConstraintKind::kSwingOnGround, -1, 0.0, kLengthScaleM, "m"});
+  equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
+  equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
+
+  // Cost matrices by quadrature.
+  gram_.assign(K * K, 0.0);
+  std::vector<double> accel_gram(K * K, 0.0);
+  linear_.assign(kLegJointCount * K, 0.0);
+  constant_.assign(kLegJointCount, 0.0);
+  const double piece_s = spline_.span_s() / kQuadratureSubdivisions;
+  for (int span = 0; span < spline_.spans(); ++span)
+    for (int piece = 0; piece < kQuadratureSubdivisions; ++piece) {
+      const double mid_s = (span * kQuadratureSubdivisions + piece + 0.5) * piece_s;
+      for (std::size_t g = 0; g < kGaussNode.size(); ++g) {
+        const double t = mid_s + 0.5 * piece_s * kGaussNode[g];
+        const double w = 0.5 * piece_s * kGaussWeight[g] / config.step_s;
+        const BasisSample b = spline_.basis(t);
+        for (int a = 0; a < kSpanBasisCount; ++a)
+          for (int c = 0; c < kSpanBasisCount; ++c) {
+            gram_[(b.first + a) * K + b.first + c] += w * b.value[0][a] * b.value[0][c];
+            accel_gram[(b.first + a) * K + b.first + c] += w * b.value[2][a] * b.value[2][c];
+          }
+        for (int j = 0; j < kLegJointCount; ++j) {
+          const double r = reference(j, t);
+          for (int a = 0; a < kSpanBasisCount; ++a) linear_[j * K + b.first + a] += w * b.value[0][a] * r;
+          constant_[j] += w * r * r;
+        }
+      }
+    }
+  const double t4 = std::pow(config.step_s, 4);
+  quad_.resize(K * K);
+  for (int e = 0; e < K * K; ++e) quad_[e] = gram_[e] + config.smoothing_weight * t4 * accel_gram[e];
+
+  point_value_.assign(static_cast<std::size_t>(N) * rows_per_point_, 0.0);
+  point_deriv_.assign(static_cast<std::size_t>(N) * rows_per_point_ * kStateDerivs, 0.0);
+  cached_x_.assign(n, 0.0);
+  g_buffer_.assign(inequality_count(), 0.0);
+  h_buffer_.assign(equality_count(), 0.0);
+  ad_ = std::make_unique<AutoDiffState>(biped_);
+}
+
+StepProblem::~StepProblem() = default;
+
+void StepProblem::jointState(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const {
+  const int K = config_.control_points;
+  const int nj = biped_.nj();
+  for (int m = 0; m < nj; ++m) {
+    q_b[m] = config_.fixed_q_b[m];
+    qd_b[m] = 0.0;
+    qdd_b[m] = 0.0;
+  }
+  const BasisSample b = spline_.basis(t_s);
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const int m = leg_model_index_[j];
+    double s[3] = {0.0, 0.0, 0.0};
+    for (int d = 0; d < 3; ++d)
+      for (int a = 0; a < kSpanBasisCount; ++a) s[d] += b.value[d][a] * x[j * K + b.first + a];
+    q_b[m] = s[0];
+    qd_b[m] = s[1];
+    qdd_b[m] = s[2];
+  }
+}
+
+void StepProblem::evaluate(const double* x) {
+  const int n = variable_count();
+  if (cache_valid_ && std::equal(x, x + n, cached_x_.begin())) return;
+  const int K = config_.control_points;
+  const int nj = biped_.nj();
+  const int N = config_.collocation_points;
+  AutoDiffState& s = *ad_;
+  const double torque_limit = config_.torque_max_nm * (1.0 - config_.torque_margin);
+  const double x_hi = 0.5 * config_.sole_length_m - config_.zmp_margin_m;
+  const double y_hi = 0.5 * config_.sole_width_m - config_.zmp_margin_m;
+  const double f_min = config_.min_normal_force_fraction * weight_n_;
+  const double half_l = 0.5 * config_.sole_length_m, half_w = 0.5 * config_.sole_width_m;
+  const int mid = (N - 1) / 2;
+
+  for (int m = 0; m < nj; ++m) {
+    s.q[m] = AD(config_.fixed_q_b[m], Derivs::Zero());
+    s.qd[m] = AD(0.0, Derivs::Zero());
+    s.qdd[m] = AD(0.0, Derivs::Zero());
+  }
+  for (int i = 0; i < N; ++i) {
+    const BasisSample& b = basis_[i];
+    for (int j = 0; j < kLegJointCount; ++j) {
+      double v[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < 3; ++d)
+        for (int a = 0; a < kSpanBasisCount; ++a) v[d] += b.value[d][a] * x[j * K + b.first + a];
+      const int m = leg_model_index_[j];
+      s.q[m] = AD(v[0], kStateDerivs, j);
+      s.qd[m] = AD(v[1], kStateDerivs, kLegJointCount + j);
+      s.qdd[m] = AD(v[2], kStateDerivs, 2 * kLegJointCount + j);
+    }
+    const auto& sol = dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kRight, s.stance, s.q, s.qd, s.qdd);
+    const dynamics::Vector6<AD>& w = sol.right.wrench_world;  // at the world origin = the stance sole centre
+    double* value = &point_value_[static_cast<std::size_t>(i) * rows_per_point_];
+    double* deriv = &point_deriv_[static_cast<std::size_t>(i) * rows_per_point_ * kStateDerivs];
+    const auto store = [&](int row, const AD& scaled) {
+      value[row] = scaled.value();
+      Eigen::Map<Derivs>(deriv + row * kStateDerivs) = scaled.derivatives();
+    };
+    store(kRowNormal, (AD(f_min) - w[2]) / weight_n_);
+    store(kRowFriction, (w[0] * w[0] + w[1] * w[1] - config_.mu * config_.mu * w[2] * w[2]) / (weight_n_ * weight_n_));
+    for (int m = 0; m < nj; ++m) {
+      store(kRowTorque + 2 * m, (sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
+      store(kRowTorque + 2 * m + 1, (-sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
+    }
+    // ZMP: x = −M_y/F_z, y = M_x/F_z; each side of the shrunk sole as a moment inequality.
+    const double zmp_scale = weight_n_ * kLengthScaleM;
+    const int rz = rowZmp(nj);
+    store(rz + 0, (-w[4] - x_hi * w[2]) / zmp_scale);
+    store(rz + 1, (w[4] - x_hi * w[2]) / zmp_scale);
+    store(rz + 2, (w[3] - y_hi * w[2]) / zmp_scale);
+    store(rz + 3, (-w[3] - y_hi * w[2]) / zmp_scale);
+    // The swing (left) sole.
+    const dynamics::SE3Tpl<AD> swing = dynamics::framePlacement(s.biped.model, s.cd.data, s.biped.left_sole);
+    const double required_height =
+        i == mid ? std::max(config_.swing_clearance_m, config_.swing_height_margin_m) : config_.swing_height_margin_m;
+    const double required_y = half_w + config_.foot_gap_m;
+    for (int c = 0; c < kSoleCorners; ++c) {
+      const double dx = kCornerSign[c][0] * half_l, dy = kCornerSign[c][1] * half_w;
+      const AD z = swing.translation.z() + swing.rotation(2, 0) * dx + swing.rotation(2, 1) * dy;
+      const AD y = swing.translation.y() + swing.rotation(1, 0) * dx + swing.rotation(1, 1) * dy;
+      store(rowHeight(nj) + c, (AD(required_height) - z) / kLengthScaleM);
+      store(rowGap(nj) + c, (AD(required_y) - y) / kLengthScaleM);
+    }
+    const int re = rowEquality(nj);
+    store(re + 0, swing.translation.z() / kLengthScaleM);
+    store(re + 1, swing.rotation(0, 2));
+    store(re + 2, swing.rotation(1, 2));
+  }
+  std::copy(x, x + n, cached_x_.begin());
+  cache_valid_ = true;
+}
+
+double StepProblem::trackingCost(const double* x) const {
+  const int K = config_.control_points;
+  double J = 0.0;
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const double* c = x + j * K;
+    for (int a = 0; a < K; ++a) {
+      double gc = 0.0;
+      for (int e = 0; e < K; ++e) gc += gram_[a * K + e] * c[e];
+      J += c[a] * gc - 2.0 * linear_[j * K + a] * c[a];
+    }
+    J += constant_[j];
+  }
+  return J;
+}
+
+double StepProblem::cost(const double* x, double* grad) {
+  const int K = config_.control_points;
+  double J = 0.0;
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const double* c = x + j * K;
+    for (int a = 0; a < K; ++a) {
+      double qc = 0.0;
+      for (int e = 0; e < K; ++e) qc += quad_[a * K + e] * c[e];
+      J += c[a] * qc - 2.0 * linear_[j * K + a] * c[a];
+      if (grad != nullptr) grad[j * K + a] = 2.0 * (qc - linear_[j * K + a]);
+    }
+    J += constant_[j];
+  }
+  return J;
+}
+
+void StepProblem::inequalities(const double* x, double* g, double* jac) {
+  evaluate(x);
+  const int K = config_.control_points;
+  const int n = variable_count();
+  const int nj = biped_.nj();
+  const int N = config_.collocation_points;
+  if (jac != nullptr) std::fill(jac, jac + static_cast<std::size_t>(inequality_count()) * n, 0.0);
+  int row = 0;
+  // A point row and its chain rule through the B-spline basis.
+  const auto emit = [&](int i, int local) {
+    const std::size_t base = static_cast<std::size_t>(i) * rows_per_point_ + local;
+    g[row] = point_value_[base];
+    if (jac != nullptr) {
+      const double* d = &point_deriv_[base * kStateDerivs];
+      const BasisSample& b = basis_[i];
+      double* out = jac + static_cast<std::size_t>(row) * n;
+      for (int j = 0; j < kLegJointCount; ++j)
+        for (int order = 0; order < 3; ++order) {
+          const double dv = d[order * kLegJointCount + j];
+          if (dv == 0.0) continue;
+          for (int a = 0; a < kSpanBasisCount; ++a) out[j * K + b.first + a] += dv * b.value[order][a];
+        }
+    }
+    ++row;
+  };
+  for (int i = 0; i < N; ++i) {
+    emit(i, kRowNormal);
+    emit(i, kRowFriction);
+    for (int j = 0; j < kLegJointCount; ++j) {
+      emit(i, kRowTorque + 2 * leg_model_index_[j]);
+      emit(i, kRowTorque + 2 * leg_model_index_[j] + 1);
+    }
+    for (int c = 0; c < kSoleCorners; ++c) emit(i, rowZmp(nj) + c);
+    if (i != 0 && i != N - 1)
+      for (int c = 0; c < kSoleCorners; ++c) emit(i, rowHeight(nj) + c);
+    for (int c = 0; c < kSoleCorners; ++c) emit(i, rowGap(nj) + c);
+  }
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const double limit = inequality_info_[row].scale;
+    for (int k = 0; k + 1 < K; ++k) {
+      const double w = spline_.velocity_weight(k) / limit;
+      const double d = w * (x[j * K + k + 1] - x[j * K + k]);
+      for (int sign = 1; sign >= -1; sign -= 2) {
+        g[row] = sign * d - 1.0;
+        if (jac != nullptr) {
+          jac[static_cast<std::size_t>(row) * n + j * K + k + 1] = sign * w;
+          jac[static_cast<std::size_t>(row) * n + j * K + k] = -sign * w;
+        }
+        ++row;
+      }
+    }
+  }
+}
+
+void StepProblem::equalities(const double* x, double* h, double* jac) {
+  evaluate(x);
+  const int K = config_.control_points;
+  const int n = variable_count();
+  const int nj = biped_.nj();
+  if (jac != nullptr) std::fill(jac, jac + static_cast<std::size_t>(equality_count()) * n, 0.0);
+  const auto set = [&](int row, int var, double v) {
+    if (jac != nullptr) jac[static_cast<std::size_t>(row) * n + var] += v;
+  };
+  int row = 0;
+  for (int j = 0; j < kLegJointCount; ++j, ++row) {  // q(T) = E q(0)
+    const int e = mirrorLegJoint(j);
+    h[row] = x[j * K + K - 1] - x[e * K];
+    set(row, j * K + K - 1, 1.0);
+    set(row, e * K, -1.0);
+  }
+  const double w_end = spline_.velocity_weight(K - 2), w_start = spline_.velocity_weight(0);
+  for (int j = 0; j < kLegJointCount; ++j, ++row) {  // q̇(T) = E q̇(0)
+    const int e = mirrorLegJoint(j);
+    h[row] = w_end * (x[j * K + K - 1] - x[j * K + K - 2]) - w_start * (x[e * K + 1] - x[e * K]);
+    set(row, j * K + K - 1, w_end);
+    set(row, j * K + K - 2, -w_end);
+    set(row, e * K + 1, -w_start);
+    set(row, e * K, w_start);
+  }
+  for (int r = 0; r < kEqualityPointRows; ++r, ++row) {
+    const std::size_t base = static_cast<std::size_t>(rowEquality(nj) + r);  // point 0
+    h[row] = point_value_[base];
+    if (jac != nullptr) {
+      const double* d = &point_deriv_[base * kStateDerivs];
+      const BasisSample& b = basis_[0];
+      for (int j = 0; j < kLegJointCount; ++j)
+        for (int order = 0; order < 3; ++order)
+          for (int a = 0; a < kSpanBasisCount; ++a)
+            set(row, j * K + b.first + a, d[order * kLegJointCount + j] * b.value[order][a]);
+    }
+  }
+}
+
+double StepProblem::maxViolation(const double* x, const ConstraintInfo** worst) {
+  inequalities(x, g_buffer_.data(), nullptr);
+  equalities(x, h_buffer_.data(), nullptr);
+  double largest = 0.0;
+  if (worst != nullptr) *worst = nullptr;
+  for (int r = 0; r < inequality_count(); ++r)
+    if (g_buffer_[r] > largest) {
+      largest = g_buffer_[r];
+      if (worst != nullptr) *worst = &inequality_info_[r];
+    }
+  for (int r = 0; r < equality_count(); ++r)
+    if (std::abs(h_buffer_[r]) > largest) {
+      largest = std::abs(h_buffer_[r]);
+      if (worst != nullptr) *worst = &equality_info_[r];
+    }
+  return largest;
+}
+
+std::vector<double> StepProblem::referenceFit() const {
+  const int K = config_.control_points;
+  const Eigen::Map<const Eigen::MatrixXd> gram(gram_.data(), K, K);  // symmetric: row/column order agree
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
+  std::vector<double> x(variable_count());
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const Eigen::VectorXd c = ldlt.solve(Eigen::Map<const Eigen::VectorXd>(&linear_[j * K], K));
+    for (int k = 0; k < K; ++k) x[j * K + k] = std::clamp(c[k], lower_[j * K + k], upper_[j * K + k]);
+  }
+  return x;
+}
+
+}  // namespace gait::filter

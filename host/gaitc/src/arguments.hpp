@@ -1,0 +1,57 @@
+#pragma once
+// Command-line parsing for gaitc's subcommands: `--name VALUE`, `--name=VALUE`, short aliases (`-o FILE`),
+// flags, and positional arguments. Problems are UsageError (unknown or repeated option, missing value)
+// or gait::OptionError (a value that does not parse), both reported as one line with exit code 2.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gaitc {
+
+/// The command line itself is wrong: an unknown command or option, a missing argument.
+class UsageError : public std::runtime_error {
+ public:
+  UsageError(const std::string& command, const std::string& problem);
+  const std::string& command() const { return command_; }
+
+ private:
+  std::string command_;
+};
+
+struct OptionSpec {
+  std::string_view name;        ///< "--output"
+  std::string_view short_name;  ///< "-o", or empty
+  bool takes_value;
+};
+
+class Arguments {
+ public:
+  /// Parses `args` (after the command name) against `specs`; `--help`/`-h` is always known.
+  Arguments(std::string command, const std::vector<std::string>& args, const std::vector<OptionSpec>& specs);
+
+  bool help() const { return help_; }
+  bool flag(std::string_view name) const;
+  std::optional<std::string> value(std::string_view name) const;
+  /// The value of a required option; UsageError if it is absent.
+  std::string required(std::string_view name) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+  /// The single positional argument named `what`; UsageError if there are none or several.
+  std::string single_positional(std::string_view what) const;
+  /// UsageError if both options are given.
+  void exclusive(std::string_view first, std::string_view second) const;
+
+  /// Option values as numbers; gait::OptionError if the text is not a number in range.
+  std::optional<double> positive_number(std::string_view name) const;
+  std::optional<long long> integer_in(std::string_view name, long long low, long long high) const;
+
+ private:
+  std::string command_;
+  bool help_ = false;
+  std::vector<std::pair<std::string, std::optional<std::string>>> given_;
+  std::vector<std::string> positional_;
+};
+
+}  // namespace gaitc

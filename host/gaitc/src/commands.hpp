@@ -1,0 +1,42 @@
+#pragma once
+// gaitc's subcommands. Each parses its own arguments, prints its own --help, and returns an exit code;
+// errors travel as exceptions to main(), which prints them as one line.
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gait/common/progress.hpp"
+#include "gait/motion/gait_cycle.hpp"
+#include "gait/motion/motion.hpp"
+
+namespace gaitc {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInputError = 1;  ///< a file is missing, malformed or inconsistent
+constexpr int kExitUsage = 2;       ///< the command line is wrong
+constexpr int kExitInternal = 3;    ///< a bug in gaitc
+/// The dynamics filter found no gait that passes the dense check: the motion is not feasible for the
+/// robot under the given limits (the report says which constraint, when and by how much).
+constexpr int kExitInfeasible = 4;
+
+int run_compile(const std::vector<std::string>& args);
+int run_info(const std::vector<std::string>& args);
+int run_export(const std::vector<std::string>& args);
+int run_motion(const std::vector<std::string>& args);
+int run_dynamics(const std::vector<std::string>& args);
+
+/// Default robot files: the project's model, located at build time.
+std::string default_urdf_path();
+std::string default_servo_map_path();
+
+/// A motion as `--motion` names it: the built-in walk, or an OpenSim .mot recording and the stride
+/// extracted from it.
+struct MotionInput {
+  gait::motion::GaitCycle cycle;
+  std::optional<gait::motion::Motion> recording;  ///< set for a .mot file
+};
+MotionInput load_motion(const std::string& motion_spec, const gait::ProgressFn& progress);
+
+}  // namespace gaitc

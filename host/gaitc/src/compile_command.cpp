@@ -1,0 +1,279 @@
+// gaitc compile: motion -> stride -> retarget -> dynamics filter (or, with --kinematic, the retarget
+// spline) -> keyframes -> table file.
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "arguments.hpp"
+#include "commands.hpp"
+#include "console.hpp"
+#include "gait/common/angles.hpp"
+#include "gait/common/error.hpp"
+#include "gait/common/file_io.hpp"
+#include "gait/filter/filter.hpp"
+#include "gait/motion/builtin_walk.hpp"
+#include "gait/retarget/retarget.hpp"
+#include "gait/robot/robot.hpp"
+#include "gait/table/compile.hpp"
+#include "gait/table/table.hpp"
+
+namespace gaitc {
+namespace {
+
+// Longest stride accepted: slower than this a "walk" is a sequence of poses, and a minute keeps key times
+// and counts far inside the table format's limits.
+constexpr double kStrideMaxS = 60.0;
+// Largest --time-scale: human strides are at most 2 s (the stride search's range), so the robot stride
+// stays within two minutes, which one table still holds at one key per second.
+constexpr double kTimeScaleMax = 60.0;
+// The table name of the built-in walk (the header's name field holds GT_NAME_BYTES characters).
+constexpr const char* kBuiltinTableName = "builtin_walk";
+constexpr double kMillisPerSecond = 1000.0;
+constexpr double kMicrosPerMilli = 1000.0;
+
+const char* const kHelp =
+    "usage: gaitc compile --motion FILE|builtin -o TABLE [options]\n"
+    "\n"
+    "Retargets a human walk onto the Bioloid Premium Type A (12 leg joints from the human hip, knee and\n"
+    "ankle angles; the arms held at the zero pose), runs the dynamics filter (the closest gait within the\n"
+    "servo torque, friction and ZMP limits, checked at 1 kHz on the table as played) and writes one stride\n"
+    "as a looping gait table. If no gait passes the check, it says why, writes no table and exits 4.\n"
+    "\n"
+    "  --motion FILE|builtin  an OpenSim .mot walk (stride period and phase are found in it), or the\n"
+    "                         built-in OpenSim example walk\n"
+    "  -o, --output TABLE     the table to write; a failed run leaves no file\n"
+    "  --robot URDF           robot model (default: the project's bioloid_typea.urdf)\n"
+    "  --servo-map CSV        servo map (default: the project's servo_map.csv)\n"
+    "  --step-s S             dynamics filter: one step (half a stride) in seconds (default 1.0)\n"
+    "  --knots N              B-spline control points per leg joint and step (default 8)\n"
+    "  --collocation N        collocation points per step, odd (default 25; doubled while the check fails)\n"
+    "  --torque-max-nm G      servo torque limit (default 1.5, the AX-12A stall torque)\n"
+    "  --mu M                 friction coefficient (default 0.5)\n"
+    "  --zmp-margin-mm D      distance the ZMP keeps from the sole's edge (default 5)\n"
+    "  --report DIR           write DIR/report.json (deviation, torques, ZMP, friction, raw vs filtered)\n"
+    "                         and DIR/series.csv (tools/plot_filter_report.py draws them)\n"
+    "  --progress             show the filter's progress on stderr (default: only on a terminal)\n"
+    "  --kinematic            skip the filter: the plain retarget, with the two timing and key options:\n"
+    "  --stride-s S           robot stride in seconds\n"
+    "  --time-scale K         robot stride = K x human stride\n"
+    "                         default: the human stride slowed until no joint needs more than half\n"
+    "                         its URDF velocity limit, rounded up to 10 ms\n"
+    "  --keys N               keys in the table, the last repeating the first\n"
+    "  --key-period-ms MS     spacing of the keys\n"
+    "                         default: one key per spline knot, so the table is the spline\n"
+    "  --tick-us US           control tick of the firmware, 2000..8000 (default 8000)\n"
+    "  --name NAME            table name, at most 12 characters (default: from the motion)\n"
+    "  -q, --quiet            print no summary\n"
+    "\n"
+    "Prints the stride, the table layout and, per joint, the range played in degrees and servo units.\n";
+
+const std::vector<OptionSpec> kOptions = {
+    {"--motion", "", true},     {"--output", "-o", true},     {"--robot", "", true},
+    {"--servo-map", "", true},  {"--stride-s", "", true},     {"--time-scale", "", true},
+    {"--keys", "", true},       {"--key-period-ms", "", true}, {"--tick-us", "", true},
+    {"--name", "", true},       {"--quiet", "-q", false},
+    {"--step-s", "", true},     {"--knots", "", true},        {"--collocation", "", true},
+    {"--torque-max-nm", "", true}, {"--mu", "", true},        {"--zmp-margin-mm", "", true},
+    {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
+};
+
+// Limits of the filter options: enough control points for one cubic, collocation within reason.
+constexpr long long kKnotsMax = 40;
+constexpr long long kCollocationMax = 401;
+
+gait::filter::FilterOptions filter_options(const Arguments& arguments, const gait::table::TableOptions& layout) {
+  for (const char* kinematic_only : {"--stride-s", "--time-scale", "--keys", "--key-period-ms"})
+    if (arguments.value(kinematic_only))
+      throw gait::OptionError(kinematic_only, "applies to the kinematic retarget only (add --kinematic); the filter "
+                                              "times the gait with --step-s and puts a key at every B-spline knot");
+  gait::filter::FilterOptions options;
+  if (const auto v = arguments.positive_number("--step-s")) options.step.step_s = *v;
+  if (const auto v = arguments.integer_in("--knots", gait::filter::kMinControlPoints, kKnotsMax))
+    options.step.control_points = static_cast<int>(*v);
+  if (const auto v = arguments.integer_in("--collocation", gait::filter::kMinCollocationPoints, kCollocationMax)) {
+    if (*v % 2 == 0) throw gait::OptionError("--collocation", "must be odd, so that mid-step is a collocation point");
+    options.step.collocation_points = static_cast<int>(*v);
+  }
+  if (const auto v = arguments.positive_number("--torque-max-nm")) options.step.torque_max_nm = *v;
+  if (const auto v = arguments.positive_number("--mu")) options.step.mu = *v;
+  if (const auto v = arguments.positive_number("--zmp-margin-mm")) options.step.zmp_margin_m = *v / kMillisPerSecond;
+  options.tick_us = layout.tick_us;
+  options.table_name = layout.name;
+  return options;
+}
+
+void print_filter_summary(const std::string& output_path, const MotionInput& motion,
+                          const gait::filter::FilterResult& result, const gait::robot::ServoMap& servos) {
+  const gait::table::Table table(result.table, output_path);
+  const gait::filter::DenseCheck& c = result.check;
+  const gait::filter::DenseCheck& raw = result.raw_check;
+  double filtered_torque = 0.0, raw_torque = 0.0;
+  for (double r : c.max_torque_ratio) filtered_torque = std::max(filtered_torque, r);
+  for (double r : raw.max_torque_ratio) raw_torque = std::max(raw_torque, r);
+  std::printf("gaitc: wrote %s\n", output_path.c_str());
+  const gait::motion::GaitCycle& cycle = motion.cycle;
+  std::printf("motion   %s: %s\n", cycle.source.c_str(), cycle.provenance.c_str());
+  if (motion.recording) {
+    std::printf("human    stride %.3f s found in the data, phase 0 at t = %.3f s (%s)\n", cycle.period_s,
+                cycle.phase0_source_time_s, cycle.phase0_event.c_str());
+  } else {
+    std::printf("human    stride %.3f s, phase 0 = %s\n", cycle.period_s, cycle.phase0_event.c_str());
+  }
+  std::printf("stride   %.3f s: two steps of %.3f s (human step %.3f s, Froude-similar %.3f s)\n",
+              2.0 * result.final_config.step_s, result.final_config.step_s, result.human_step_s, result.froude_step_s);
+  std::printf("filter   %d variables, %d collocation points, %d iterations, %.2f s (%s)\n",
+              gait::filter::kLegJointCount * result.final_config.control_points, result.final_config.collocation_points,
+              result.total_evaluations, result.total_solve_time_s, result.solution.status.c_str());
+  std::printf("check    %d samples at 1 kHz pass: max |torque|/limit %.2f (raw %.2f), ZMP margin %.1f mm (raw %.1f),\n"
+              "         friction ratio %.2f (raw %.2f), normal force >= %.1f N (raw %.1f)\n",
+              c.samples, filtered_torque, raw_torque, 1e3 * c.min_zmp_margin_m, 1e3 * raw.min_zmp_margin_m,
+              c.max_friction_ratio, raw.max_friction_ratio, c.min_normal_force_n, raw.min_normal_force_n);
+  std::printf("table    %u keys, tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().key_count,
+              table.view().tick_us, result.table.size(), table.name().c_str(), table.crc32());
+  std::printf("\n%-24s %3s %8s %8s %9s %9s\n", "joint", "id", "min deg", "max deg", "rms dev", "torque");
+  const std::vector<gait::table::PlayedRange> ranges = table.played_ranges();
+  for (std::size_t j = 0; j < servos.channels.size(); ++j) {
+    const gait::robot::ServoChannel& channel = servos.channels[j];
+    const double a_deg = gait::deg_from_rad(channel.rad_from_units(ranges[j].min_q / static_cast<double>(GT_POS_ONE)));
+    const double b_deg = gait::deg_from_rad(channel.rad_from_units(ranges[j].max_q / static_cast<double>(GT_POS_ONE)));
+    std::size_t m = 0;
+    while (m < c.joint_names.size() && c.joint_names[m] != channel.joint) ++m;
+    const double rms = m < c.rms_deviation_deg.size() ? c.rms_deviation_deg[m] : 0.0;
+    const double ratio = m < c.max_torque_ratio.size() ? c.max_torque_ratio[m] : 0.0;
+    std::printf("%-24s %3u %8.1f %8.1f %8.2f° %8.0f%%\n", channel.joint.c_str(), channel.dxl_id,
+                std::min(a_deg, b_deg) + 0.0, std::max(a_deg, b_deg) + 0.0, rms, 100.0 * ratio);
+  }
+}
+
+gait::retarget::RetargetOptions retarget_options(const Arguments& arguments) {
+  arguments.exclusive("--stride-s", "--time-scale");
+  gait::retarget::RetargetOptions options;
+  options.stride_s = arguments.positive_number("--stride-s");
+  options.time_scale = arguments.positive_number("--time-scale");
+  if (options.stride_s && *options.stride_s > kStrideMaxS)
+    throw gait::OptionError("--stride-s", format("at most %.0f s", kStrideMaxS));
+  if (options.time_scale && *options.time_scale > kTimeScaleMax)
+    throw gait::OptionError("--time-scale", format("at most %.0f", kTimeScaleMax));
+  return options;
+}
+
+gait::table::TableOptions table_options(const Arguments& arguments, const std::string& motion_spec) {
+  arguments.exclusive("--keys", "--key-period-ms");
+  gait::table::TableOptions options;
+  if (const auto keys = arguments.integer_in("--keys", 0, UINT16_MAX)) options.keys.key_count = static_cast<std::size_t>(*keys);
+  if (const auto period_ms = arguments.positive_number("--key-period-ms"))
+    options.keys.key_period_s = *period_ms / kMillisPerSecond;
+  options.tick_us = static_cast<std::uint16_t>(
+      arguments.integer_in("--tick-us", GT_TICK_US_MIN, GT_TICK_US_MAX).value_or(gait::table::kDefaultTickUs));
+  if (const auto name = arguments.value("--name")) {
+    if (name->size() > GT_NAME_BYTES)
+      throw gait::OptionError("--name", format("at most %u characters, found %zu", GT_NAME_BYTES, name->size()));
+    options.name = *name;
+  } else {
+    options.name = motion_spec == gait::motion::kBuiltinMotionName
+                       ? std::string(kBuiltinTableName)
+                       : std::filesystem::path(motion_spec).stem().string().substr(0, GT_NAME_BYTES);
+  }
+  return options;
+}
+
+void print_summary(const std::string& output_path, const MotionInput& motion,
+                   const gait::retarget::RobotTrajectory& trajectory, const gait::robot::ServoMap& servos,
+                   const gait::table::CompiledTable& compiled) {
+  const gait::table::Table table(compiled.image, output_path);
+  const gait::motion::GaitCycle& cycle = motion.cycle;
+  std::printf("gaitc: wrote %s\n", output_path.c_str());
+  std::printf("motion   %s: %s\n", cycle.source.c_str(), cycle.provenance.c_str());
+  if (motion.recording) {
+    std::printf("human    stride %.3f s found in the data, phase 0 at t = %.3f s (%s)\n", cycle.period_s,
+                cycle.phase0_source_time_s, cycle.phase0_event.c_str());
+  } else {
+    std::printf("human    stride %.3f s, phase 0 = %s\n", cycle.period_s, cycle.phase0_event.c_str());
+  }
+  std::printf("         %zu harmonics per coordinate, sampled at %zu points per stride\n", cycle.harmonic_count(),
+              cycle.frames_per_stride());
+  std::printf("stride   %.3f s = %.3f x human (%s)\n", trajectory.period_s, trajectory.time_scale,
+              trajectory.timing_rule.c_str());
+  std::size_t driven = 0;
+  for (const auto& joint : trajectory.joints) driven += joint.human_coordinate.empty() ? 0 : 1;
+  std::printf("joints   %zu: %zu from the motion, %zu held at the URDF zero pose\n", trajectory.joints.size(), driven,
+              trajectory.joints.size() - driven);
+  std::printf("table    %zu keys %.1f ms apart: %s\n", compiled.key_count,
+              compiled.duration_us / kMicrosPerMilli / static_cast<double>(compiled.key_count - 1),
+              compiled.key_rule.c_str());
+  std::printf("         tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().tick_us,
+              compiled.image.size(), table.name().c_str(), table.crc32());
+  std::printf("\n%-24s %3s  %-18s %8s %8s %10s %10s %10s\n", "joint", "id", "follows", "min deg", "max deg",
+              "min units", "max units", "peak deg/s");
+  const std::vector<gait::table::PlayedRange> ranges = table.played_ranges();
+  for (std::size_t j = 0; j < trajectory.joints.size(); ++j) {
+    const auto& joint = trajectory.joints[j];
+    const gait::robot::ServoChannel& channel = *servos.find_joint(joint.joint);
+    const double low_units = ranges[j].min_q / static_cast<double>(GT_POS_ONE);
+    const double high_units = ranges[j].max_q / static_cast<double>(GT_POS_ONE);
+    // A negative direction turns the servo's low end into the joint's high end.
+    const double a_deg = gait::deg_from_rad(channel.rad_from_units(low_units));
+    const double b_deg = gait::deg_from_rad(channel.rad_from_units(high_units));
+    const std::string follows =
+        joint.human_coordinate.empty() ? "(held)" : (joint.sign < 0 ? "-" : "+") + joint.human_coordinate;
+    // + 0.0 prints a held joint's -0.0 (a zero angle through a negative direction) as 0.0.
+    std::printf("%-24s %3u  %-18s %8.1f %8.1f %10.2f %10.2f %10.1f\n", joint.joint.c_str(), channel.dxl_id,
+                follows.c_str(), std::min(a_deg, b_deg) + 0.0, std::max(a_deg, b_deg) + 0.0, low_units, high_units,
+                gait::deg_from_rad(joint.spline.peak_speed()));
+  }
+}
+
+}  // namespace
+
+int run_compile(const std::vector<std::string>& args) {
+  const Arguments arguments("compile", args, kOptions);
+  if (arguments.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  if (!arguments.positional().empty())
+    throw UsageError("compile", "unexpected argument '" + arguments.positional().front() + "'");
+  const std::string motion_spec = arguments.required("--motion");
+  const std::string output_path = arguments.required("--output");
+  const bool kinematic = arguments.flag("--kinematic");
+  const gait::table::TableOptions layout = table_options(arguments, motion_spec);
+  const gait::filter::FilterOptions filtering = kinematic ? gait::filter::FilterOptions() : filter_options(arguments, layout);
+  const gait::retarget::RetargetOptions timing = retarget_options(arguments);
+
+  const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
+  const gait::robot::Robot robot =
+      gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
+  const MotionInput motion = load_motion(motion_spec, terminal_progress());
+  const gait::retarget::RobotTrajectory trajectory = gait::retarget::retarget(motion.cycle.sample(), robot, timing);
+  if (!kinematic) {
+    print_warnings(trajectory.warnings);  // the reference's clamped or too fast joints
+    const gait::dynamics::Biped biped = gait::dynamics::loadBioloid(urdf_path);
+    const bool show_progress = arguments.flag("--progress") || static_cast<bool>(terminal_progress());
+    const gait::filter::FilterResult result = gait::filter::runFilter(
+        biped, robot.servos, trajectory, filtering, [show_progress](const std::string& line) {
+          if (show_progress) std::fprintf(stderr, "gaitc: %s\n", line.c_str());
+        });
+    if (const auto report_dir = arguments.value("--report")) {
+      std::filesystem::create_directories(*report_dir);
+      gait::write_file_atomic((std::filesystem::path(*report_dir) / "report.json").string(),
+                              gait::filter::reportJson(result, filtering));
+      gait::write_file_atomic((std::filesystem::path(*report_dir) / "series.csv").string(), gait::filter::seriesCsv(result));
+    }
+    if (!result.passed) {
+      std::fprintf(stderr, "gaitc: no feasible gait for %s: %s\n", motion_spec.c_str(), result.failure.c_str());
+      return kExitInfeasible;
+    }
+    gait::write_file_atomic(output_path, result.table.data(), result.table.size());
+    if (!arguments.flag("--quiet")) print_filter_summary(output_path, motion, result, robot.servos);
+    return kExitOk;
+  }
+  const gait::table::CompiledTable compiled = gait::table::compile_table(trajectory, robot.servos, layout);
+  gait::write_file_atomic(output_path, compiled.image.data(), compiled.image.size());
+
+  print_warnings(trajectory.warnings);
+  if (!arguments.flag("--quiet")) print_summary(output_path, motion, trajectory, robot.servos, compiled);
+  return kExitOk;
+}
+
+}  // namespace gaitc

@@ -1,0 +1,200 @@
+#include "gait/retarget/retarget.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+#include "gait/common/angles.hpp"
+#include "gait/common/error.hpp"
+#include "gait/motion/gait_cycle.hpp"
+
+namespace gait::retarget {
+namespace {
+
+using motion::Side;
+
+// A robot leg joint and the human coordinate it takes. `human_axis_right` is the axis about which a
+// positive value of the coordinate turns the RIGHT leg, in the robot's root frame (REP 103: x forward,
+// y left, z up), from the Gait2354 model's conventions. The left leg's axis is its mirror image.
+struct LegJointMapping {
+  std::string_view joint_suffix;  // URDF joint without its r_/l_ prefix
+  std::string_view coordinate;    // OpenSim coordinate without its _r/_l suffix
+  std::array<double, 3> human_axis_right;
+};
+
+constexpr std::array<LegJointMapping, 6> kLegJointMappings = {{
+    // hip_rotation > 0 is internal rotation: the right toes turn left, about +z.
+    {"hip_twist_joint", "hip_rotation", {0, 0, 1}},
+    // hip_adduction > 0 swings the right thigh toward the midline (left), about +x.
+    {"hip_lateral_joint", "hip_adduction", {1, 0, 0}},
+    // hip_flexion > 0 swings the thigh forward: about the human's right-pointing axis, -y.
+    {"hip_swing_joint", "hip_flexion", {0, -1, 0}},
+    // knee_angle shares that axis and is negative in flexion (Gait2354 range -120..+10 deg).
+    {"knee_joint", "knee_angle", {0, -1, 0}},
+    // ankle_angle > 0 is dorsiflexion, toes up: again about -y.
+    {"ankle_swing_joint", "ankle_angle", {0, -1, 0}},
+    // subtalar_angle > 0 is inversion: the right sole turns toward the midline, about +x.
+    {"ankle_lateral_joint", "subtalar_angle", {1, 0, 0}},
+}};
+
+// Every coordinate a gait cycle carries drives exactly one robot joint, and no joint takes anything else.
+constexpr bool maps_every_leg_coordinate_once() {
+  if (kLegJointMappings.size() != motion::kLegCoordinates.size()) return false;
+  for (std::string_view coordinate : motion::kLegCoordinates) {
+    int uses = 0;
+    for (const LegJointMapping& mapping : kLegJointMappings) uses += mapping.coordinate == coordinate ? 1 : 0;
+    if (uses != 1) return false;
+  }
+  return true;
+}
+static_assert(maps_every_leg_coordinate_once(), "the retarget maps each of motion::kLegCoordinates once");
+
+std::string_view side_prefix(Side side) { return side == Side::kRight ? "r_" : "l_"; }
+
+// Mirroring through the sagittal plane (y → −y) maps a rotation axis, a pseudovector, to (−x, y, −z).
+Eigen::Vector3d mirrored_axis(const Eigen::Vector3d& axis) { return Eigen::Vector3d(-axis.x(), axis.y(), -axis.z()); }
+
+std::string vector_text(const Eigen::Vector3d& v) {
+  std::ostringstream text;
+  text.precision(3);
+  text << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return text.str();
+}
+
+std::string number_text(double value, int decimals) {
+  std::ostringstream text;
+  text.precision(decimals);
+  text << std::fixed << value;
+  return text.str();
+}
+
+// +1 or −1: the direction of the robot joint relative to the human coordinate, from the URDF's axis.
+int joint_sign(const robot::RobotJoint& joint, const Eigen::Vector3d& human_axis, std::string_view coordinate,
+               const std::string& urdf_source) {
+  const double alignment = joint.axis_in_root.dot(human_axis);
+  if (std::abs(alignment) < std::cos(rad_from_deg(kAxisToleranceDeg)))
+    throw InputError(urdf_source, "joint " + joint.name + ": axis " + vector_text(joint.axis_in_root) +
+                                      " at q = 0 is more than " + number_text(kAxisToleranceDeg, 0) +
+                                      " deg away from the axis of the human " + std::string(coordinate) + ", ±" +
+                                      vector_text(human_axis));
+  return alignment > 0.0 ? 1 : -1;
+}
+
+struct Mapping {
+  std::string column;  // e.g. "knee_angle_r"
+  int sign = 0;
+};
+
+// The human column and sign of every leg joint, keyed by URDF joint name.
+std::vector<std::pair<std::string, Mapping>> leg_mappings(const robot::Robot& robot) {
+  std::vector<std::pair<std::string, Mapping>> mappings;
+  for (Side side : {Side::kRight, Side::kLeft}) {
+    for (const LegJointMapping& leg : kLegJointMappings) {
+      const std::string joint_name = std::string(side_prefix(side)) + std::string(leg.joint_suffix);
+      const robot::ServoChannel* channel = robot.servos.find_joint(joint_name);
+      if (channel == nullptr)
+        throw InputError(robot.servos.source, "no servo for the leg joint " + joint_name + " (needed by the retarget)");
+      const Eigen::Vector3d axis_right(leg.human_axis_right[0], leg.human_axis_right[1], leg.human_axis_right[2]);
+      const Eigen::Vector3d human_axis = side == Side::kRight ? axis_right : mirrored_axis(axis_right);
+      const int sign = joint_sign(robot.joint_of(*channel), human_axis, leg.coordinate, robot.model.source);
+      mappings.push_back({joint_name, Mapping{motion::side_column(leg.coordinate, side), sign}});
+    }
+  }
+  return mappings;
+}
+
+// Moves knots beyond the joint's limits onto them, counting how many and how far.
+void clamp_to_limits(std::vector<double>& knots, const robot::JointLimits& limits, std::size_t& clamped,
+                     double& worst_excess_rad) {
+  for (double& q_rad : knots) {
+    const double excess_rad = std::max(limits.lower_rad - q_rad, q_rad - limits.upper_rad);
+    if (excess_rad <= 0.0) continue;
+    ++clamped;
+    worst_excess_rad = std::max(worst_excess_rad, excess_rad);
+    q_rad = std::clamp(q_rad, limits.lower_rad, limits.upper_rad);
+  }
+}
+
+struct Timing {
+  double period_s;
+  std::string rule;
+};
+
+Timing choose_timing(const RetargetOptions& options, double human_period_s, const std::vector<JointTrajectory>& joints,
+                     const robot::Robot& robot) {
+  if (options.stride_s) return {*options.stride_s, "--stride-s"};
+  if (options.time_scale) return {*options.time_scale * human_period_s, "--time-scale"};
+  // Speeds scale with 1 / time scale, so the slowest joint relative to its limit sets the scale.
+  double scale = 1.0;
+  for (const JointTrajectory& trajectory : joints) {
+    if (trajectory.human_coordinate.empty()) continue;
+    const robot::RobotJoint& joint = *robot.model.find_joint(trajectory.joint);
+    scale = std::max(scale, trajectory.spline.peak_speed() / (kDefaultSpeedFraction * joint.limits.velocity_rad_s));
+  }
+  const double period_s = std::ceil(scale * human_period_s / kStrideRoundingS) * kStrideRoundingS;
+  return {period_s, "default: peak joint speed at most " + number_text(100.0 * kDefaultSpeedFraction, 0) +
+                        "% of the URDF velocity limit"};
+}
+
+}  // namespace
+
+RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot, const RetargetOptions& options) {
+  if (!(stride.period_s > 0.0)) throw std::invalid_argument("retarget: the motion must be one period of a cycle");
+  if (options.stride_s && options.time_scale) throw std::invalid_argument("retarget: both stride_s and time_scale set");
+
+  RobotTrajectory result;
+  result.source = stride.source;
+  result.human_period_s = stride.period_s;
+  const std::vector<std::pair<std::string, Mapping>> mappings = leg_mappings(robot);
+
+  // Knots in human time first: the default timing rule needs the human joint speeds.
+  for (const robot::ServoChannel& channel : robot.servos.channels) {
+    const robot::RobotJoint& joint = robot.joint_of(channel);
+    const auto mapped = std::find_if(mappings.begin(), mappings.end(),
+                                     [&](const auto& entry) { return entry.first == channel.joint; });
+    std::vector<double> knots;
+    std::string column;
+    int sign = 0;
+    if (mapped != mappings.end()) {
+      column = mapped->second.column;
+      sign = mapped->second.sign;
+      for (double human_rad : stride.column(column, "needed by the retarget")) knots.push_back(sign * human_rad);
+    } else {
+      knots.assign(stride.frame_count(), kHeldAngleRad);
+    }
+    std::size_t clamped = 0;
+    double worst_excess_rad = 0.0;
+    clamp_to_limits(knots, joint.limits, clamped, worst_excess_rad);
+    if (clamped > 0) {
+      result.warnings.push_back(joint.name + ": " + std::to_string(clamped) + " of " + std::to_string(knots.size()) +
+                                " samples beyond the joint limits [" + number_text(deg_from_rad(joint.limits.lower_rad), 1) +
+                                ", " + number_text(deg_from_rad(joint.limits.upper_rad), 1) +
+                                "] deg, clamped (at most " + number_text(deg_from_rad(worst_excess_rad), 2) +
+                                " deg beyond)");
+    }
+    result.joints.push_back(
+        JointTrajectory{channel.joint, column, sign, PeriodicSpline(stride.period_s, std::move(knots)), clamped,
+                        worst_excess_rad});
+  }
+
+  const Timing timing = choose_timing(options, stride.period_s, result.joints, robot);
+  result.period_s = timing.period_s;
+  result.time_scale = timing.period_s / stride.period_s;
+  result.timing_rule = timing.rule;
+  for (JointTrajectory& trajectory : result.joints) {
+    trajectory.spline = PeriodicSpline(result.period_s, trajectory.spline.knots());
+    const robot::RobotJoint& joint = *robot.model.find_joint(trajectory.joint);
+    const double peak_rad_s = trajectory.spline.peak_speed();
+    if (peak_rad_s > joint.limits.velocity_rad_s)
+      result.warnings.push_back(joint.name + ": needs " + number_text(peak_rad_s, 2) + " rad/s at a " +
+                                number_text(result.period_s, 3) + " s stride, above its " +
+                                number_text(joint.limits.velocity_rad_s, 2) + " rad/s limit");
+  }
+  return result;
+}
+
+}  // namespace gait::retarget

@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// Keyframes from the robot's stride: the splines are sampled at the key times, converted to servo units
+/// through the servo map, quantised (positions Q4, velocities Q2) and written with the shared table
+/// writer as one looping stride (GT_FLAG_LOOP: the last key repeats the first).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gait/retarget/retarget.hpp"
+#include "gait/robot/servo_map.hpp"
+#include "gait/table.h"
+
+namespace gait::table {
+
+/// 125 Hz, the slowest tick the format allows: one 18-servo SYNC_WRITE takes 0.62 ms of the 1 Mbps bus,
+/// so 8 ms leaves room for the gyro and status reads, and 125 Hz is 50 times the highest harmonic of the
+/// default stride (6 harmonics of a 2.7 s stride, 2.2 Hz).
+constexpr std::uint16_t kDefaultTickUs = GT_TICK_US_MAX;
+/// A looping table needs two segments to hold more than its first key.
+constexpr std::size_t kMinSegments = 2;
+
+/// Where the keys go. At most one of the two is set. Neither: one key per spline knot, because between
+/// two knots the spline is a single cubic, and a cubic Hermite segment with the spline's end values and
+/// slopes is that same cubic, so the table reproduces the spline up to quantisation.
+struct KeyOptions {
+  std::optional<std::size_t> key_count;  ///< keys including the last, which repeats the first
+  std::optional<double> key_period_s;    ///< spacing of the keys, rounded to whole segments per stride
+};
+
+struct TableOptions {
+  KeyOptions keys;
+  std::uint16_t tick_us = kDefaultTickUs;
+  std::string name;  ///< the header's name field; longer than GT_NAME_BYTES is cut
+};
+
+struct CompiledTable {
+  std::vector<std::uint8_t> image;  ///< checked by gt_table_open()
+  std::size_t key_count = 0;
+  std::uint32_t duration_us = 0;
+  std::string key_rule;  ///< why this many keys, for the summary
+};
+
+/// Samples, quantises and writes the table. Throws InputError(servos.source, ...) if a joint would leave
+/// the servo range 0..1023 or need a speed the format cannot store, and InputError("--keys"/
+/// "--key-period-ms", ...) for a key layout that the format cannot hold.
+CompiledTable compile_table(const retarget::RobotTrajectory& trajectory, const robot::ServoMap& servos,
+                            const TableOptions& options);
+
+}  // namespace gait::table

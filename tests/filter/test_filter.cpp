@@ -1,0 +1,191 @@
+// Tests of the dynamics filter (host/filter).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gait/filter/bspline.hpp"
+#include "gait/filter/filter.hpp"
+#include "gait/filter/reference.hpp"
+#include "gait/filter/stride_table.hpp"
+#include "gait/motion/builtin_walk.hpp"
+#include "gait/robot/robot.hpp"
+
+namespace {
+
+using namespace gait;
+
+// The model, robot and built-in retarget, loaded once for all tests.
+struct Inputs {
+  dynamics::Biped biped = dynamics::loadBioloid(GAIT_BIOLOID_URDF);
+  robot::Robot robot = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
+  retarget::RobotTrajectory raw = retarget::retarget(motion::builtin_walk().sample(), robot, {});
+};
+const Inputs& inputs() {
+  static const Inputs loaded;
+  return loaded;
+}
+
+// The default filter on the built-in walk, run once and shared by the tests that inspect its result.
+const filter::FilterResult& builtinResult() {
+  static const filter::FilterResult result =
+      filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, filter::FilterOptions());
+  return result;
+}
+
+// Protects the basis: partition of unity, clamped ends, and its derivatives equal finite differences.
+TEST(BSpline, BasisSumsToOneAndDerivativesMatchFiniteDifferences) {
+  const filter::ClampedCubicBSpline spline(1.3, 8);
+  const std::vector<double> c = {0.1, -0.4, 0.7, 0.2, -0.3, 0.5, 0.9, -0.2};
+  for (double t = 0.0; t <= 1.3; t += 0.0371) {
+    const filter::BasisSample b = spline.basis(t);
+    double sum = 0.0;
+    for (double v : b.value[0]) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    const double h = 1e-5;
+    if (t < h || t > 1.3 - h) continue;
+    const auto q = spline.evaluate(c.data(), t);
+    const auto qp = spline.evaluate(c.data(), t + h), qm = spline.evaluate(c.data(), t - h);
+    EXPECT_NEAR(q[1], (qp[0] - qm[0]) / (2 * h), 1e-6);
+    EXPECT_NEAR(q[2], (qp[1] - qm[1]) / (2 * h), 1e-4);
+  }
+  EXPECT_DOUBLE_EQ(spline.evaluate(c.data(), 0.0)[0], c.front());
+  EXPECT_DOUBLE_EQ(spline.evaluate(c.data(), 1.3)[0], c.back());
+  // The clamped end slope is the first velocity control point.
+  EXPECT_NEAR(spline.evaluate(c.data(), 0.0)[1], spline.velocity_weight(0) * (c[1] - c[0]), 1e-12);
+}
+
+// Protects the exact gradients handed to SLSQP: cost, inequality and equality Jacobians equal central
+// finite differences of the same functions.
+TEST(StepProblem, GradientsMatchFiniteDifferences) {
+  const Inputs& in = inputs();
+  filter::StepConfig config;
+  config.collocation_points = 5;  // few points: the finite differences need 2n evaluations
+  config.smoothing_weight = 1e-4;  // the regulariser's gradient is checked too
+  const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
+  filter::StepProblem problem(in.biped, config, reference.stepFunction());
+  std::vector<double> x = problem.referenceFit();
+  // Move off the fit so no term is at a stationary point.
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.02 * std::sin(1.7 * static_cast<double>(i));
+  const int n = problem.variable_count(), mi = problem.inequality_count(), me = problem.equality_count();
+  std::vector<double> grad(n), g(mi), jg(static_cast<std::size_t>(mi) * n), h(me), jh(static_cast<std::size_t>(me) * n);
+  problem.cost(x.data(), grad.data());
+  problem.inequalities(x.data(), g.data(), jg.data());
+  problem.equalities(x.data(), h.data(), jh.data());
+  const double step = 1e-6;
+  std::vector<double> gp(mi), gm(mi), hp(me), hm(me);
+  double worst_ineq = 0.0, worst_eq = 0.0;
+  for (int v = 0; v < n; ++v) {
+    std::vector<double> xp = x, xm = x;
+    xp[v] += step;
+    xm[v] -= step;
+    EXPECT_NEAR(grad[v], (problem.cost(xp.data(), nullptr) - problem.cost(xm.data(), nullptr)) / (2 * step), 1e-6);
+    problem.inequalities(xp.data(), gp.data(), nullptr);
+    problem.inequalities(xm.data(), gm.data(), nullptr);
+    problem.equalities(xp.data(), hp.data(), nullptr);
+    problem.equalities(xm.data(), hm.data(), nullptr);
+    for (int r = 0; r < mi; ++r) {
+      const double fd = (gp[r] - gm[r]) / (2 * step);
+      worst_ineq = std::max(worst_ineq, std::abs(fd - jg[static_cast<std::size_t>(r) * n + v]) / (1.0 + std::abs(fd)));
+    }
+    for (int r = 0; r < me; ++r) {
+      const double fd = (hp[r] - hm[r]) / (2 * step);
+      worst_eq = std::max(worst_eq, std::abs(fd - jh[static_cast<std::size_t>(r) * n + v]) / (1.0 + std::abs(fd)));
+    }
+  }
+  EXPECT_LT(worst_ineq, 1e-5);
+  EXPECT_LT(worst_eq, 1e-5);
+}
+
+// Protects the acceptance criterion: the filtered built-in walk passes every constraint of the dense
+// 1 kHz check on the played table, and a table is produced.
+TEST(Filter, BuiltinWalkPassesTheDenseCheck) {
+  const filter::FilterResult& r = builtinResult();
+  ASSERT_TRUE(r.passed) << r.failure;
+  EXPECT_FALSE(r.table.empty());
+  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << c.name << " " << c.worst;
+  for (double ratio : r.check.max_torque_ratio) EXPECT_LE(ratio, 1.0);
+  EXPECT_GE(r.check.min_zmp_margin_m, filter::StepConfig().zmp_margin_m);
+  EXPECT_LE(r.check.max_friction_ratio, filter::StepConfig().mu);
+}
+
+// Protects the paper's Figure 4 finding: the raw retarget, timed the same, exceeds the servo torque and
+// puts its ZMP outside the stance sole.
+TEST(Filter, RawRetargetViolatesTorqueAndZmp) {
+  const filter::FilterResult& r = builtinResult();
+  const filter::ConstraintCheck* torque = r.raw_check.find("torque");
+  const filter::ConstraintCheck* zmp = r.raw_check.find("zmp_margin");
+  ASSERT_NE(torque, nullptr);
+  ASSERT_NE(zmp, nullptr);
+  EXPECT_FALSE(torque->passed()) << torque->worst;
+  EXPECT_FALSE(zmp->passed()) << zmp->worst;
+  EXPECT_LT(r.raw_check.min_zmp_margin_m, 0.0);  // outside the sole, not only inside the margin
+}
+
+// Protects the step model's mirror map: the played table at t = T is the mirror image of t = 0, and the
+// stride loops (t = 2T equals t = 0), up to the table's quantisation.
+TEST(Filter, StrideIsPeriodicAndMirrorSymmetric) {
+  const filter::FilterResult& r = builtinResult();
+  ASSERT_TRUE(r.passed) << r.failure;
+  const dynamics::Model& model = inputs().biped.model;
+  const std::vector<int> mirror = filter::mirrorIndex(model);
+  filter::TablePlayer player(r.table, inputs().robot.servos, model);
+  const int nj = model.njoints();
+  std::vector<double> q0(nj), qd0(nj), a(nj), qT(nj), qdT(nj), q2T(nj), qd2T(nj);
+  const auto step_us = static_cast<std::uint32_t>(std::llround(filter::StepConfig().step_s * 1e6));
+  player.state(0, q0.data(), qd0.data(), a.data());
+  player.state(step_us, qT.data(), qdT.data(), a.data());
+  player.state(2 * step_us, q2T.data(), qd2T.data(), a.data());
+  // One Q4 step of the position (1/16 unit) and one Q2 step of the velocity (1/4 unit/s), in radians.
+  const double position_quantum_rad = 1.0 / (GT_POS_ONE * robot::kServoUnitsPerRad);
+  const double velocity_quantum_rad_s = 1.0 / ((1 << GT_VEL_FRAC_BITS) * robot::kServoUnitsPerRad);
+  for (int m = 0; m < nj; ++m) {
+    EXPECT_NEAR(qT[m], q0[mirror[m]], 2 * position_quantum_rad) << model.bodies[m + 1].joint_name;
+    EXPECT_NEAR(qdT[m], qd0[mirror[m]], 2 * velocity_quantum_rad_s) << model.bodies[m + 1].joint_name;
+    EXPECT_NEAR(q2T[m], q0[m], position_quantum_rad) << model.bodies[m + 1].joint_name;
+  }
+}
+
+// Protects determinism: the same input gives a byte-identical table.
+TEST(Filter, SameInputGivesByteIdenticalTable) {
+  const filter::FilterResult& first = builtinResult();
+  const filter::FilterResult second =
+      filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, filter::FilterOptions());
+  ASSERT_TRUE(first.passed && second.passed);
+  EXPECT_EQ(first.table, second.table);
+}
+
+// Protects the failure path: an impossible torque limit gives no table and names the failing constraint.
+TEST(Filter, InfeasibleLimitsGiveNoTableAndAReason) {
+  filter::FilterOptions options;
+  options.step.torque_max_nm = 0.05;  // a thirtieth of the AX-12A's stall torque: it cannot even stand
+  options.refinements = 0;
+  options.solver.max_evaluations = 20;  // enough to show it stays infeasible, and keeps the test short
+  const filter::FilterResult r = filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+  EXPECT_FALSE(r.passed);
+  EXPECT_TRUE(r.table.empty());
+  EXPECT_FALSE(r.failure.empty());
+}
+
+}  // namespace
+
+namespace {
+
+// Protects the dense check's purpose: a step that meets every constraint at a few collocation points
+// violates some between them, the check reports which, when and by how much, and no table is written.
+TEST(Filter, SparseCollocationFailsTheDenseCheckWithoutRefinement) {
+  gait::filter::FilterOptions options;
+  options.step.collocation_points = 5;  // the knots' spacing: the torque and ZMP are free in between
+  options.refinements = 0;
+  const gait::filter::FilterResult r =
+      gait::filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+  ASSERT_TRUE(r.solution.feasible) << r.failure;  // feasible at its collocation points...
+  EXPECT_FALSE(r.passed);                          // ...but not as played
+  EXPECT_TRUE(r.table.empty());
+  EXPECT_NE(r.failure.find(" at t = "), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("beyond it by"), std::string::npos) << r.failure;
+}
+
+}  // namespace
