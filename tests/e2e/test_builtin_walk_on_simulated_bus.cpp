@@ -19,6 +19,7 @@
 
 #include "app.h"
 #include "board_posix.h"
+#include "firmware_test_support.h"
 #include "gait/simbus/bus.hpp"
 #include "gait/table.h"
 
@@ -66,17 +67,6 @@ std::string run(const std::string &command) {
 std::vector<uint8_t> read_file(const fs::path &path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// Goal positions of every joint at t_us by a fresh interpolator: no state shared with the firmware's.
-std::vector<uint16_t> reference_goals(const gt_table_t &table, uint32_t t_us) {
-  gt_interp_t interp;
-  gt_interp_init(&interp);
-  int32_t pos_q[GT_MAX_JOINTS];
-  gt_interp_sample(&interp, &table, t_us, pos_q);
-  std::vector<uint16_t> goals(table.joint_count);
-  for (uint8_t j = 0; j < table.joint_count; ++j) goals[j] = gt_goal_position(pos_q[j]);
-  return goals;
 }
 
 // The `<joint>_units` columns of a `gaitc export` CSV, one row per sample, in the table's joint order.
@@ -155,7 +145,7 @@ TEST_F(BuiltinWalkEndToEnd, ServoGoalsEqualTheHostInterpolationAtEveryTick) {
     // Frame n of the walk plays the table at n ticks.
     const uint32_t frame_index = static_cast<uint32_t>(after - 1);
     const uint32_t t_us = (frame_index * table_.tick_us) % table_.duration_us;
-    const std::vector<uint16_t> expected = reference_goals(table_, t_us);
+    const std::vector<uint16_t> expected = fwtest::reference_goals(image_, t_us);
     for (uint8_t j = 0; j < table_.joint_count; ++j) {
       auto goal = link_.bus.goal_position(table_.dxl_id[j]);
       ASSERT_TRUE(goal.has_value()) << "no servo with ID " << int(table_.dxl_id[j]);
@@ -177,7 +167,7 @@ TEST_F(BuiltinWalkEndToEnd, ServoGoalsEqualTheHostInterpolationAtEveryTick) {
   ASSERT_GE(exported.size(), frames_per_period);
   for (uint32_t n = 0; n < frames_per_period; ++n) {
     ASSERT_EQ(exported[n].size(), table_.joint_count);
-    const std::vector<uint16_t> played = reference_goals(table_, n * table_.tick_us);
+    const std::vector<uint16_t> played = fwtest::reference_goals(image_, n * table_.tick_us);
     for (uint8_t j = 0; j < table_.joint_count; ++j)
       ASSERT_EQ(static_cast<uint16_t>(std::floor(exported[n][j] + 0.5)), played[j]) << "export row " << n;
   }

@@ -23,6 +23,7 @@
 #include "gait/common/text.hpp"
 #include "gait/dynamics/center_of_mass.hpp"
 #include "gait/dynamics/contact.hpp"
+#include "gaitc_process.hpp"
 
 namespace {
 
@@ -61,47 +62,9 @@ constexpr double kFootMovingKneeRate_rad_s = 1.0;
 
 std::string urdf_path() { return GAIT_BIOLOID_URDF; }
 
-struct GaitcRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-// An empty scratch folder named after the running test.
-fs::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(GAIT_TEST_WORK_DIR) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-// Runs gaitc with `args`, its stdout and stderr captured through files in `dir`.
-GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir) {
-  const std::string out_path = (dir / "gaitc.stdout").string();
-  const std::string err_path = (dir / "gaitc.stderr").string();
-  std::vector<std::string> argv_strings = {GAITC_PATH};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& arg : argv_strings) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  const pid_t child = ::fork();
-  if (child == 0) {
-    const int out_fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err_fd = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(out_fd, STDOUT_FILENO);
-    ::dup2(err_fd, STDERR_FILENO);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  GaitcRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = gait::read_text_file(out_path);
-  run.err = gait::read_text_file(err_path);
-  return run;
-}
+using gaitc_test::gaitc;
+using gaitc_test::GaitcRun;
+using gaitc_test::scratch_dir;
 
 // A failed run: the exit code, nothing on stdout, exactly one stderr line starting with
 // "gaitc: error: <prefix>" and containing `detail`.
