@@ -60,7 +60,7 @@ class InputError(Exception):
     """Bad input file: the message names the file and the problem."""
 
     def __init__(self, path: Path, problem: str):
-        super().__init__(f"{path.name}: {problem}")
+        super().__init__(f"{path}: {problem}")
 
 
 @dataclass
