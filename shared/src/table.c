@@ -22,10 +22,25 @@ GAIT_STATIC_ASSERT(GT_SEGMENT_US_MAX <= 1000000u, "tangent scale stays below 2^1
 /* Phase within a segment, 0..1 with this many fractional bits. */
 #define PHASE_BITS 16u
 
+/* Little-endian reads at any alignment. On a little-endian machine memcpy is one load (the Cortex-M3
+ * and x86 both allow unaligned LDRH/LDR), which matters on the firmware tick that enters a segment. */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+static uint16_t rd_u16(const uint8_t *p) {
+  uint16_t v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+static uint32_t rd_u32(const uint8_t *p) {
+  uint32_t v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+#else
 static uint16_t rd_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
 static uint32_t rd_u32(const uint8_t *p) {
   return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
+#endif
 
 static const uint8_t *key_ptr(const gt_table_t *t, uint16_t key) {
   return t->image + GT_HEADER_BYTES + (uint32_t)key * GT_KEY_BYTES(t->joint_count);
