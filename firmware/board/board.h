@@ -93,6 +93,14 @@ void board_led_set(board_led_t led, bool on);
 /* BOARD_BUTTON_* bits of the buttons held down now, not debounced: sample once per tick. */
 uint8_t board_buttons(void);
 
+/* ---- Buzzer ------------------------------------------------------------------------------------ */
+
+/* Sounds the buzzer at tone_hz, or silences it with 0; it keeps sounding until the next call. The
+ * board approximates the tone to its timer resolution (BOARD_BUZZER_TONE_HZ_MIN..MAX). */
+#define BOARD_BUZZER_TONE_HZ_MIN 100u
+#define BOARD_BUZZER_TONE_HZ_MAX 10000u
+void board_buzzer_tone(uint32_t tone_hz);
+
 /* ---- Analog ------------------------------------------------------------------------------------- */
 
 typedef enum {

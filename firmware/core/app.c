@@ -200,6 +200,8 @@ static void dispatch(app_t *app, app_event_t event) {
       break;
     case APP_STATE_FALLBACK:
       app->stats.fallbacks++;
+      board_buzzer_tone(APP_FAULT_TONE_HZ);
+      app->beep_ticks_left = APP_FAULT_BEEP_US / app->tick_us;
       app->fallback_phase = APP_FALLBACK_TORQUE_LIMIT;
       crouch_plan(app);
       break;
@@ -442,6 +444,14 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
   app->stats.ticks += ticks_elapsed;
   if (ticks_elapsed > 1u) app->stats.missed_ticks += ticks_elapsed - 1u;
   app->board_status = board_status();
+  if (app->beep_ticks_left > 0u) {
+    if (app->beep_ticks_left <= ticks_elapsed) {
+      app->beep_ticks_left = 0u;
+      board_buzzer_tone(0u);
+    } else {
+      app->beep_ticks_left -= ticks_elapsed;
+    }
+  }
 
   poll_buttons(app);
   drain_bus(app);

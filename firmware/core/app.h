@@ -71,6 +71,11 @@ enum app_fault_bit {
   APP_FAULT_FALLBACK = 1u << 2,   /* the fault log holds a fallback cause (fault_log) */
 };
 
+/* A fallback sounds the buzzer for half a second, so a fall or a fault is heard, not only seen on the
+ * MANAGE LED. */
+#define APP_FAULT_TONE_HZ 2000u
+#define APP_FAULT_BEEP_US 500000u
+
 /* Used when no valid table supplies its own tick: 125 Hz, the DARwIn-OP motion manager's rate. */
 #define APP_TICK_US_DEFAULT 8000u
 /* READY's move to the first key: about 29 deg/s (1023 units are 300 deg), slow enough to be harmless
@@ -158,6 +163,7 @@ typedef struct app {
   app_fault_log_t fault_log;
   uint16_t goal[GT_MAX_JOINTS]; /* the last Goal Position sent to each joint */
   bool goal_known;              /* goal[] was sent at least once since the table opened */
+  uint32_t beep_ticks_left;     /* ticks the fault tone still sounds */
   app_ramp_t ramp;              /* READY's move to the first key, or FALLBACK's crouch */
   bank_t bank; /* which flash bank is active, and the upload into the other */
   player_t player;

@@ -125,6 +125,7 @@ class OnTheSimulatedBus : public ::testing::Test {
     const size_t crouch_from = link.bus.goal_position_writes().size();
     EXPECT_TRUE(app.fault_log.causes & cause) << "log 0x" << std::hex << app.fault_log.causes;
     EXPECT_TRUE(app.faults & APP_FAULT_FALLBACK);
+    EXPECT_EQ(board_posix_buzzer_hz(), APP_FAULT_TONE_HZ) << "a fallback is heard";
     ASSERT_LT(tick_until(APP_STATE_SAFE, 500), 500);
     step();
     step();
@@ -157,6 +158,9 @@ class OnTheSimulatedBus : public ::testing::Test {
     controller_snapshot(&app, ct);
     EXPECT_TRUE((ct[CT_FAULT_CAUSES] | ct[CT_FAULT_CAUSES + 1] << 8) & cause);
     EXPECT_EQ(ct[CT_STATE], APP_STATE_SAFE);
+    // The fault tone stops by itself after APP_FAULT_BEEP_US.
+    for (uint32_t t = 0; t <= APP_FAULT_BEEP_US / app.tick_us; ++t) step();
+    EXPECT_EQ(board_posix_buzzer_hz(), 0u) << "the fault tone stops after half a second";
   }
 
   SimLink link;

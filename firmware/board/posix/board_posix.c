@@ -40,6 +40,7 @@ typedef struct {
   uint16_t adc[BOARD_ADC_COUNT];
   bool adc_present[BOARD_ADC_COUNT];
   bool leds[BOARD_LED_COUNT];
+  uint32_t buzzer_hz;
   uint32_t status;
   uint32_t kicks;
 } posix_board_t;
@@ -190,6 +191,10 @@ size_t board_pc_receive(uint8_t *out, size_t capacity) { return port_receive(&bo
 void board_led_set(board_led_t led, bool on) {
   if ((unsigned)led < BOARD_LED_COUNT) board.leds[led] = on;
 }
+
+void board_buzzer_tone(uint32_t tone_hz) { board.buzzer_hz = tone_hz; }
+
+uint32_t board_posix_buzzer_hz(void) { return board.buzzer_hz; }
 
 uint8_t board_buttons(void) { return board.buttons; }
 

@@ -67,6 +67,7 @@ void board_posix_raise_status(uint32_t bits);
 
 /* What the firmware did, for tests. */
 bool board_posix_led(board_led_t led);
+uint32_t board_posix_buzzer_hz(void); /* the tone the buzzer sounds now, 0 when silent */
 uint32_t board_posix_tick_period_us(void); /* 0 until board_tick_start */
 uint32_t board_posix_watchdog_kicks(void);
 

@@ -202,14 +202,43 @@ void NMI_Handler(void) {
   }
 }
 
+/* ---- Buzzer ----------------------------------------------------------------------------------- */
+
+/* TIM3's clock: PCLK1, doubled when the APB1 prescaler divides (RM0008 §7.2, Figure 8). */
+static uint32_t tim3_clock_hz;
+
+static void buzzer_setup(const clock_tree_t *tree) {
+  tim3_clock_hz = tree->pclk1_hz == tree->hclk_hz ? tree->pclk1_hz : 2u * tree->pclk1_hz;
+  TIM3->PSC = tim3_clock_hz / CM530_BUZZER_COUNT_HZ - 1u;
+  TIM3->CCMR1 = TIM_CCMR1_OC1M_PWM1 | TIM_CCMR1_OC1PE;
+  TIM3->CR1 = TIM_CR1_ARPE;
+  gpio_configure(CM530_BUZZER_PORT, CM530_BUZZER_PIN, GPIO_CNF_OUTPUT_AF_PUSHPULL | GPIO_MODE_OUTPUT_2MHZ);
+}
+
+void board_buzzer_tone(uint32_t tone_hz) {
+  if (tone_hz == 0u) {
+    TIM3->CCER = 0u; /* the output goes inactive: no current through the buzzer */
+    TIM3->CR1 &= ~TIM_CR1_CEN;
+    return;
+  }
+  if (tone_hz < BOARD_BUZZER_TONE_HZ_MIN) tone_hz = BOARD_BUZZER_TONE_HZ_MIN;
+  if (tone_hz > BOARD_BUZZER_TONE_HZ_MAX) tone_hz = BOARD_BUZZER_TONE_HZ_MAX;
+  uint32_t period_counts = CM530_BUZZER_COUNT_HZ / tone_hz;
+  TIM3->ARR = period_counts - 1u;
+  TIM3->CCR1 = period_counts / 2u; /* square wave */
+  TIM3->EGR = TIM_EGR_UG;          /* load ARR and CCR1 now, not at the next overflow */
+  TIM3->CCER = TIM_CCER_CC1E;
+  TIM3->CR1 |= TIM_CR1_CEN;
+}
+
 /* ---- Start-up ----------------------------------------------------------------------------------- */
 
 #define APB2_USED (RCC_APB2ENR_AFIOEN | RCC_APB2ENR_IOPAEN | RCC_APB2ENR_IOPBEN | RCC_APB2ENR_IOPCEN | \
                    RCC_APB2ENR_ADC1EN | RCC_APB2ENR_USART1EN)
-#define APB1_USED RCC_APB1ENR_USART3EN
+#define APB1_USED (RCC_APB1ENR_USART3EN | RCC_APB1ENR_TIM3EN)
 #define APB2_RESETS (RCC_APB2RSTR_AFIORST | RCC_APB2RSTR_IOPARST | RCC_APB2RSTR_IOPBRST | RCC_APB2RSTR_IOPCRST | \
                      RCC_APB2RSTR_ADC1RST | RCC_APB2RSTR_USART1RST)
-#define APB1_RESETS RCC_APB1RSTR_USART3RST
+#define APB1_RESETS (RCC_APB1RSTR_USART3RST | RCC_APB1RSTR_TIM3RST)
 
 void board_init(void) {
   clock_tree_t tree;
@@ -233,6 +262,7 @@ void board_init(void) {
   AFIO->MAPR = AFIO_MAPR_USART1_REMAP | AFIO_MAPR_SWJ_CFG_DISABLE;
 
   pins_setup();
+  buzzer_setup(&tree);
   uart_setup(&tree);
   adc_setup();
   (void)board_tick_start(BOARD_TICK_US_MAX); /* so board_micros runs; the core sets its own period */

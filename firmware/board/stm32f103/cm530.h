@@ -37,6 +37,13 @@ _Static_assert(CM530_APP_BASE - FLASH_BASE == 0x3000u, "the bootloader keeps the
 #define CM530_LED_PLAY_PORT GPIOB
 #define CM530_LED_PLAY_PIN 15u
 
+/* Buzzer on PA6 (SIG_BUZZER). PA6 is TIM3_CH1 without remapping, so the tone is hardware PWM; the
+ * ROBOTIS examples bit-bang the pin instead, so PWM on this circuit is not confirmed by a source. */
+#define CM530_BUZZER_PORT GPIOA
+#define CM530_BUZZER_PIN 6u
+/* TIM3 counts at 1 MHz; at 100 Hz..10 kHz that leaves 100..10000 counts per period. */
+#define CM530_BUZZER_COUNT_HZ 1000000u
+
 /* Buttons, active low with pull-ups; a pressed button reads 0. */
 #define CM530_SW_RIGHT_PORT GPIOA
 #define CM530_SW_RIGHT_PIN 14u

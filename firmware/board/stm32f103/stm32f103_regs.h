@@ -17,6 +17,7 @@
 /* ---- Memory map (RM0008 §3.3, Table 3) ---------------------------------------------------------- */
 #define FLASH_BASE 0x08000000u
 #define IWDG_BASE 0x40003000u
+#define TIM3_BASE 0x40000400u
 #define USART3_BASE 0x40004800u
 #define AFIO_BASE 0x40010000u
 #define GPIOA_BASE 0x40010800u
@@ -102,6 +103,8 @@ REG_ASSERT_OFFSET(rcc_t, CSR, 0x24);
 #define RCC_APB2RSTR_IOPCRST RCC_APB2ENR_IOPCEN
 #define RCC_APB2RSTR_ADC1RST RCC_APB2ENR_ADC1EN
 #define RCC_APB2RSTR_USART1RST RCC_APB2ENR_USART1EN
+#define RCC_APB1ENR_TIM3EN (1u << 1)
+#define RCC_APB1RSTR_TIM3RST RCC_APB1ENR_TIM3EN
 #define RCC_APB1ENR_USART3EN (1u << 18)
 #define RCC_APB1RSTR_USART3RST RCC_APB1ENR_USART3EN
 
@@ -412,5 +415,35 @@ static inline void cpu_compiler_barrier(void) { __asm volatile("" ::: "memory");
 static inline void cpu_wait_for_interrupt(void) { __asm volatile("wfi" ::: "memory"); }
 static inline void cpu_dsb(void) { __asm volatile("dsb" ::: "memory"); }
 static inline void cpu_isb(void) { __asm volatile("isb" ::: "memory"); }
+
+
+/* ---- General-purpose timer TIM3 (RM0008 §15.4) ------------------------------------------------------ */
+typedef struct {
+  volatile uint32_t CR1;   /* 0x00 control 1 */
+  volatile uint32_t CR2;   /* 0x04 control 2 */
+  volatile uint32_t SMCR;  /* 0x08 slave mode control */
+  volatile uint32_t DIER;  /* 0x0C DMA/interrupt enable */
+  volatile uint32_t SR;    /* 0x10 status */
+  volatile uint32_t EGR;   /* 0x14 event generation */
+  volatile uint32_t CCMR1; /* 0x18 capture/compare mode 1 */
+  volatile uint32_t CCMR2; /* 0x1C capture/compare mode 2 */
+  volatile uint32_t CCER;  /* 0x20 capture/compare enable */
+  volatile uint32_t CNT;   /* 0x24 counter */
+  volatile uint32_t PSC;   /* 0x28 prescaler */
+  volatile uint32_t ARR;   /* 0x2C auto-reload */
+  volatile uint32_t RCR;   /* 0x30 (advanced timers only) */
+  volatile uint32_t CCR1;  /* 0x34 capture/compare 1 */
+} tim_t;
+REG_ASSERT_OFFSET(tim_t, CCMR1, 0x18);
+REG_ASSERT_OFFSET(tim_t, CCER, 0x20);
+REG_ASSERT_OFFSET(tim_t, PSC, 0x28);
+REG_ASSERT_OFFSET(tim_t, CCR1, 0x34);
+#define TIM3 ((tim_t *)TIM3_BASE)
+#define TIM_CR1_CEN (1u << 0)
+#define TIM_CR1_ARPE (1u << 7)
+#define TIM_EGR_UG (1u << 0)
+#define TIM_CCMR1_OC1PE (1u << 3)
+#define TIM_CCMR1_OC1M_PWM1 (6u << 4) /* OC1M = 110: active while CNT < CCR1 */
+#define TIM_CCER_CC1E (1u << 0)
 
 #endif
