@@ -15,6 +15,7 @@
 
 #include "gait/common/file_io.hpp"
 #include "gait/common/text.hpp"
+#include "../common/scratch_dir.hpp"
 
 namespace gaitc_test {
 
@@ -31,14 +32,7 @@ struct GaitcRun {
   }
 };
 
-// An empty scratch folder named after the running test.
-inline fs::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(GAIT_TEST_WORK_DIR) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using gait_test::scratch_dir;
 
 // Runs gaitc with `args`, its stdout and stderr captured through files in `dir`.
 inline GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir) {

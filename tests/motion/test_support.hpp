@@ -1,4 +1,6 @@
 #pragma once
+
+#include "../common/scratch_dir.hpp"
 // Paths the motion tests share: the reference data beside the checkout (GAIT_REFERENCE_DIR) and a scratch
 // folder per test in the build tree.
 
@@ -25,14 +27,6 @@ inline std::string walk_ik_text() {
   return gait::read_text_file(path);
 }
 
-/// An empty scratch folder named after the running test.
-inline std::filesystem::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir =
-      std::filesystem::path(GAIT_TEST_WORK_DIR) / (std::string(info->test_suite_name()) + "." + info->name());
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using gait_test::scratch_dir;
 
 }  // namespace test_support

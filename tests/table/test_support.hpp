@@ -1,4 +1,6 @@
 #pragma once
+
+#include "../common/scratch_dir.hpp"
 // Fixtures the table tests share: the project's robot model, the built-in walk compiled onto it, and a
 // scratch folder per test in the build tree.
 
@@ -29,14 +31,6 @@ inline gait::table::CompiledTable compile_builtin(const gait::robot::Robot& robo
   return gait::table::compile_table(builtin_trajectory(robot), robot.servos, options);
 }
 
-/// An empty scratch folder named after the running test.
-inline std::filesystem::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir =
-      std::filesystem::path(GAIT_TEST_WORK_DIR) / (std::string(info->test_suite_name()) + "." + info->name());
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using gait_test::scratch_dir;
 
 }  // namespace test_support

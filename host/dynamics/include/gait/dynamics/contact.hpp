@@ -136,23 +136,6 @@ void requireOnGround(const SE3Tpl<Scalar>& sole, const ContactTolerances& tol, c
                                 std::to_string(std::acos(std::min(1.0, std::max(-1.0, cos_tilt)))) + " rad)");
 }
 
-/// Joint-space velocity/acceleration pass on the placements already in data (no gravity).
-template <typename Scalar>
-void motionPass(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, const VectorX<Scalar>& v,
-                const VectorX<Scalar>& a) {
-  data.v[0] = v.template head<6>();
-  data.a[0] = a.template head<6>();
-  for (std::size_t i = 1; i < model.bodies.size(); ++i) {
-    const BodyTpl<Scalar>& body = model.bodies[i];
-    Vector6<Scalar> joint_velocity;
-    joint_velocity.template head<3>().setZero();
-    joint_velocity.template tail<3>() = body.axis * v[body.idx_v];
-    data.v[i] = data.liMi[i].actInvMotion(data.v[body.parent]) + joint_velocity;
-    data.a[i] = data.liMi[i].actInvMotion(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
-    data.a[i].template tail<3>() += body.axis * a[body.idx_v];
-  }
-}
-
 /// Fills a foot's contact report from the wrench at its sole origin (world axes).
 template <typename Scalar>
 void reportFoot(FootContactTpl<Scalar>& foot, const Vector6<Scalar>& wrench_at_sole, const Vector3<Scalar>& sole_world) {
@@ -242,7 +225,7 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
     Vector6<Scalar> rhs;
     rhs.noalias() = J_stance.rightCols(nj) * qd_b;
     cd.v.template head<6>() = -stance_lu.solve(rhs);
-    detail::motionPass(model, data, cd.v, cd.a);  // a = [0; qdd_b]: gives J_sb qdd_b + Jdot_s v
+    motionPass(model, data, cd.v, cd.a);  // a = [0; qdd_b]: gives J_sb qdd_b + Jdot_s v
     cd.a.template head<6>() = -stance_lu.solve(frameClassicalAccelerationWorldAligned(model, data, stance));
   } else {
     detail::requireOnGround(other_sole, tol, "left");
@@ -255,7 +238,7 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
     other_rhs.noalias() = J_other.rightCols(nj) * qd_b;
     cd.v.template head<6>() = -normal_lu.solve(Vector6<Scalar>(J_stance.template leftCols<6>().transpose() * stance_rhs +
                                                                J_other.template leftCols<6>().transpose() * other_rhs));
-    detail::motionPass(model, data, cd.v, cd.a);
+    motionPass(model, data, cd.v, cd.a);
     const Vector6<Scalar> stance_bias = frameClassicalAccelerationWorldAligned(model, data, stance);
     const Vector6<Scalar> other_bias = frameClassicalAccelerationWorldAligned(model, data, other);
     cd.a.template head<6>() = -normal_lu.solve(Vector6<Scalar>(J_stance.template leftCols<6>().transpose() * stance_bias +

@@ -28,12 +28,12 @@ void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, con
   }
 }
 
-/// Placements, body velocities data.v and body accelerations data.a (no gravity) for (q, v, a).
+/// Body velocities data.v and body accelerations data.a (no gravity) for (v, a), on the placements
+/// already in data (a forwardKinematics of q before).
 template <typename Scalar>
-void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, const VectorX<Scalar>& q,
-                       const VectorX<Scalar>& v, const VectorX<Scalar>& a) {
+void motionPass(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, const VectorX<Scalar>& v,
+                const VectorX<Scalar>& a) {
   assert(v.size() == model.nv && a.size() == model.nv && "v or a has the wrong size");
-  forwardKinematics(model, data, q);
   data.v[0] = v.template head<6>();
   data.a[0] = a.template head<6>();
   for (std::size_t i = 1; i < model.bodies.size(); ++i) {
@@ -45,6 +45,14 @@ void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, con
     data.a[i] = data.liMi[i].actInvMotion(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
     data.a[i].template tail<3>() += body.axis * a[body.idx_v];
   }
+}
+
+/// Placements, body velocities data.v and body accelerations data.a (no gravity) for (q, v, a).
+template <typename Scalar>
+void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, const VectorX<Scalar>& q,
+                       const VectorX<Scalar>& v, const VectorX<Scalar>& a) {
+  forwardKinematics(model, data, q);
+  motionPass(model, data, v, a);
 }
 
 /// Frame placements data.oMf from the body placements of the last forwardKinematics.

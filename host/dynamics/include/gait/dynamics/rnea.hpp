@@ -20,6 +20,7 @@ const VectorX<Scalar>& rneaFromPlacements(const ModelTpl<Scalar>& model, DataTpl
   data.a[0].template head<3>().noalias() -= data.liMi[0].rotation.transpose() * model.gravity_m_s2;
   data.f[0] = model.bodies[0].inertia * data.a[0] + forceCross(data.v[0], Vector6<Scalar>(model.bodies[0].inertia * data.v[0]));
   const std::size_t n = model.bodies.size();
+  // The motion pass of kinematics.hpp (motionPass), fused with the forces so that RNEA walks the tree once.
   for (std::size_t i = 1; i < n; ++i) {
     const BodyTpl<Scalar>& body = model.bodies[i];
     Vector6<Scalar> joint_velocity;
