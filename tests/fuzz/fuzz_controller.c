@@ -15,28 +15,6 @@
 #include "board_posix.h"
 #include "fuzz_support.h"
 
-typedef struct {
-  const uint8_t *data;
-  size_t size;
-  size_t slice; /* bytes handed out per tick */
-} stream_t;
-
-static size_t pc_rx(void *ctx, uint8_t *out, size_t capacity) {
-  stream_t *s = ctx;
-  size_t n = s->size < s->slice ? s->size : s->slice;
-  if (n > capacity) n = capacity;
-  for (size_t i = 0; i < n; ++i) out[i] = s->data[i];
-  s->data += n;
-  s->size -= n;
-  s->slice -= n;
-  return n;
-}
-
-static void drop(void *ctx, const uint8_t *bytes, size_t length) {
-  (void)ctx;
-  (void)bytes;
-  (void)length;
-}
 
 #define SLICE_UNIT 4u  /* the first byte times this many bytes arrive per tick (0: one byte) */
 #define TICKS_AFTER 4u /* ticks run after the input is used up, so the last request is handled */
@@ -80,11 +58,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static uint8_t bytes[STREAM_BYTES_MAX];
   if (size == 0) return 0;
   const size_t per_tick = data[0] == 0 ? 1u : (size_t)data[0] * SLICE_UNIT;
-  stream_t stream = {bytes, build_stream(data + 1, size - 1, bytes, sizeof bytes), 0};
+  fuzz_stream_t stream = {bytes, build_stream(data + 1, size - 1, bytes, sizeof bytes), 0};
   board_posix_reset();
   fuzz_install_sample_table();
-  board_posix_set_dxl_hooks(drop, NULL, NULL);
-  board_posix_set_pc_hooks(drop, pc_rx, &stream);
+  board_posix_set_dxl_hooks(fuzz_drop, NULL, NULL);
+  board_posix_set_pc_hooks(fuzz_drop, fuzz_stream_rx, &stream);
   board_init();
   const app_config_t config = {.autostart = false, .gyro_samples = 0, .servo_poll = false};
   app_init(&app, &config);

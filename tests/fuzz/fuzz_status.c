@@ -12,28 +12,6 @@
 #include "board_posix.h"
 #include "fuzz_support.h"
 
-typedef struct {
-  const uint8_t *data;
-  size_t size;
-  size_t slice;
-} stream_t;
-
-static size_t dxl_rx(void *ctx, uint8_t *out, size_t capacity) {
-  stream_t *s = ctx;
-  size_t n = s->size < s->slice ? s->size : s->slice;
-  if (n > capacity) n = capacity;
-  for (size_t i = 0; i < n; ++i) out[i] = s->data[i];
-  s->data += n;
-  s->size -= n;
-  s->slice -= n;
-  return n;
-}
-
-static void drop(void *ctx, const uint8_t *bytes, size_t length) {
-  (void)ctx;
-  (void)bytes;
-  (void)length;
-}
 
 #define TICKS_AFTER 4u
 
@@ -43,10 +21,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static app_t app;
   if (size == 0) return 0;
   const size_t per_tick = (size_t)data[0] + 1u;
-  stream_t stream = {data + 1, size - 1, 0};
+  fuzz_stream_t stream = {data + 1, size - 1, 0};
   board_posix_reset();
   fuzz_install_sample_table();
-  board_posix_set_dxl_hooks(drop, dxl_rx, &stream);
+  board_posix_set_dxl_hooks(fuzz_drop, fuzz_stream_rx, &stream);
   board_init();
   const app_config_t config = {.autostart = true, .gyro_samples = 0, .servo_poll = true};
   app_init(&app, &config);

@@ -1,7 +1,9 @@
-/* Shared by the fuzz targets: a small valid table in flash bank 0, as the compiled-in one. */
+/* Shared by the fuzz targets: a small valid table in flash bank 0, as the compiled-in one, and a port
+ * receive hook that hands the fuzz input out a slice per tick. */
 #ifndef GAIT_FUZZ_SUPPORT_H
 #define GAIT_FUZZ_SUPPORT_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "board_posix.h"
@@ -32,6 +34,31 @@ static inline void fuzz_install_sample_table(void) {
     built = 1;
   }
   (void)board_posix_set_table(image, sizeof image);
+}
+
+/* The fuzz input as a byte stream for a port's receive hook; the target sets slice before each tick. */
+typedef struct {
+  const uint8_t *data;
+  size_t size;
+  size_t slice; /* bytes handed out per tick */
+} fuzz_stream_t;
+
+static inline size_t fuzz_stream_rx(void *ctx, uint8_t *out, size_t capacity) {
+  fuzz_stream_t *s = ctx;
+  size_t n = s->size < s->slice ? s->size : s->slice;
+  if (n > capacity) n = capacity;
+  for (size_t i = 0; i < n; ++i) out[i] = s->data[i];
+  s->data += n;
+  s->size -= n;
+  s->slice -= n;
+  return n;
+}
+
+/* A transmit hook that discards what the firmware sends. */
+static inline void fuzz_drop(void *ctx, const uint8_t *bytes, size_t length) {
+  (void)ctx;
+  (void)bytes;
+  (void)length;
 }
 
 #endif
