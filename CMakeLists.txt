@@ -6,6 +6,18 @@ project(bioloid_gait VERSION 0.1.0 LANGUAGES C CXX)
 set(GAIT_TARGET "host" CACHE STRING "host or stm32f103")
 set_property(CACHE GAIT_TARGET PROPERTY STRINGS host stm32f103)
 
+# A compiler cache makes rebuilds of unchanged sources (a second tree, a fresh clone on the same machine)
+# cheap. tools/run sets CCACHE_BASEDIR to the checkout so that clones in other folders share entries.
+option(GAIT_USE_CCACHE "compile through ccache when it is installed" ON)
+find_program(GAIT_CCACHE_PROGRAM ccache)
+if(GAIT_USE_CCACHE AND GAIT_CCACHE_PROGRAM)
+  foreach(lang C CXX)
+    if(NOT CMAKE_${lang}_COMPILER_LAUNCHER)
+      set(CMAKE_${lang}_COMPILER_LAUNCHER "${GAIT_CCACHE_PROGRAM}")
+    endif()
+  endforeach()
+endif()
+
 # Reference material and test data live beside the checkout, never inside it.
 set(GAIT_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "the reference folder beside the checkout")
 

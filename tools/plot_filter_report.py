@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Plots of a dynamics-filter report directory (gaitc compile --report DIR), like the paper's figures:
+"""Plots of a dynamics-filter report directory (gaitc compile writes DIR = TABLE.report/ or --report DIR
+and runs this script itself), like the paper's figures:
 
   joints.png    reference vs filtered leg joint trajectories (Figure 7)
   torques.png   torques of the raw retarget and of the filtered gait against +/- Gamma_max (Figures 4, 8)
@@ -7,19 +8,33 @@
   friction.png  tangential force against the friction cone mu * F_n
   index.html    the four plots and the report's summary numbers
 
+Every file is written whole or not at all (a temporary file beside it, renamed over it), so an
+interrupted run leaves no half-written plot. The report of an infeasible run (passed: false) is plotted
+too; when the optimiser failed, its filtered columns are empty and only the raw retarget is drawn.
+
 Usage: .venv/bin/python tools/plot_filter_report.py DIR
+Exit status: 0 done, 1 an error, 3 this Python has no matplotlib (gaitc then says the plots were skipped).
 """
 import csv
 import html
+import io
 import json
 import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 
-import matplotlib
+EXIT_NO_MATPLOTLIB = 3  # gaitc (host/gaitc/src/filter_report.cpp) reads this as "plots skipped"
 
-matplotlib.use("Agg")  # files only, no display
-import matplotlib.pyplot as plt  # noqa: E402
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+except ImportError as error:
+    print(f"plot_filter_report.py: {sys.executable} cannot import matplotlib: {error}", file=sys.stderr)
+    sys.exit(EXIT_NO_MATPLOTLIB)
 
 # The stance sole (models/bioloid_typea/README.md, the foot collision box).
 SOLE_LENGTH_M = 0.101
@@ -29,6 +44,32 @@ LEG_JOINTS = ["hip_twist", "hip_lateral", "hip_swing", "knee", "ankle_swing", "a
 
 def number(text):
     return math.nan if text in ("null", "") else float(text)
+
+
+def write_atomic(path, data):
+    """Writes bytes to path through a temporary file in the same directory and a rename."""
+    fd, temp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    umask = os.umask(0)
+    os.umask(umask)
+    try:
+        os.chmod(temp, 0o666 & ~umask)  # mkstemp makes it private; the plots are ordinary files
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(temp, path)
+    except BaseException:
+        os.unlink(temp)
+        raise
+
+
+def save(fig, path):
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    write_atomic(path, buffer.getvalue())
+
+
+def finite(values):
+    return [v for v in values if not math.isnan(v)]
 
 
 def read_series(path):
@@ -60,8 +101,7 @@ def main(directory):
         ax.set_xlabel("t (s)")
     axes.flat[0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(d / "joints.png", dpi=110)
-    plt.close(fig)
+    save(fig, d / "joints.png")
 
     fig, axes = plt.subplots(2, 3, figsize=(13, 6), sharex=True)
     for ax, joint in zip(axes.flat, LEG_JOINTS):
@@ -70,7 +110,7 @@ def main(directory):
         ax.plot(t, s[f"tau_{name}_nm"], color="tab:blue", label="filtered")
         for sign in (1, -1):
             ax.axhline(sign * tau_max, color="k", linestyle=":", linewidth=1)
-        raw_peak = max(abs(v) for v in s[f"rawtau_{name}_nm"] if not math.isnan(v))
+        raw_peak = max((abs(v) for v in finite(s[f"rawtau_{name}_nm"])), default=0.0)
         ax.set_ylim(-max(2 * tau_max, 1.1 * raw_peak), max(2 * tau_max, 1.1 * raw_peak))
         ax.set_title(name)
         ax.set_ylabel("N·m")
@@ -78,8 +118,7 @@ def main(directory):
         ax.set_xlabel("t (s)")
     axes.flat[0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(d / "torques.png", dpi=110)
-    plt.close(fig)
+    save(fig, d / "torques.png")
 
     fig, ax = plt.subplots(figsize=(6, 6))
     hl, hw = SOLE_LENGTH_M / 2 * 1000, SOLE_WIDTH_M / 2 * 1000
@@ -98,8 +137,7 @@ def main(directory):
     ax.set_ylabel("y (mm)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(d / "zmp.png", dpi=110)
-    plt.close(fig)
+    save(fig, d / "zmp.png")
 
     fig, ax = plt.subplots(figsize=(9, 4))
     mu = report["mu"]
@@ -110,17 +148,19 @@ def main(directory):
     ax.set_ylabel("N")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(d / "friction.png", dpi=110)
-    plt.close(fig)
+    save(fig, d / "friction.png")
 
     rows = []
+    filtered = report["filtered"] or {}  # null when the optimiser failed and no table was checked
     for key in ("max_torque_ratio_all", "min_zmp_margin_mm", "max_friction_ratio", "min_normal_force_n"):
-        rows.append(f"<tr><td>{key}</td><td>{report['filtered'][key]}</td><td>{report['raw_retarget'][key]}</td></tr>")
+        rows.append(f"<tr><td>{key}</td><td>{filtered.get(key, '—')}</td><td>{report['raw_retarget'][key]}</td></tr>")
+    table = f"table crc32 {report['table_crc32']}" if report.get("table_crc32") else "no table written"
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>dynamics filter report</title></head><body>
 <h1>Dynamics filter: {'passed' if report['passed'] else 'FAILED'}</h1>
 <p>step {report['step_s']} s (Froude-similar {report['froude_step_s']:.3f} s), {report['variables']} variables,
 {report['collocation_points']} collocation points, {report['iterations']} iterations, {report['solve_time_s']:.2f} s</p>
-<p>{html.escape(report['failure'])}</p>
+<p>{table}; support: {html.escape(report.get('support', ''))}</p>
+<pre>{html.escape(report['failure'])}</pre>
 <table border="1"><tr><th></th><th>filtered</th><th>raw retarget</th></tr>{''.join(rows)}</table>
 <h2>Joints (reference vs filtered)</h2><img src="joints.png">
 <h2>Torques against ±Γmax</h2><img src="torques.png">
@@ -128,7 +168,7 @@ def main(directory):
 <h2>Friction</h2><img src="friction.png">
 </body></html>
 """
-    (d / "index.html").write_text(page)
+    write_atomic(d / "index.html", page.encode("utf-8"))
 
 
 if __name__ == "__main__":

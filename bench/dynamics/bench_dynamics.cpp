@@ -1,10 +1,13 @@
 // Benchmark (not a test): median per-call time of gait_dynamics' Newton-Euler pass and single-support
-// contact-constrained inverse dynamics, side by side with Pinocchio's C++ rnea on the same model.
+// contact-constrained inverse dynamics, side by side with Pinocchio's C++ rnea on the same model. Each
+// batch is timed twice: thread CPU time (what the call costs, on a machine other jobs share) and wall time.
 //
 // Pinocchio's model is built here from our Model (same placements, axes and inertias; the tests prove the
 // two agree to 1e-9) with the joint types Pinocchio's own URDF parser picks: RX/RY/RZ for +x/+y/+z axes,
 // RevoluteUnaligned otherwise. Building it through Pinocchio's parser would link a second urdfdom (the wheel's)
 // next to Debian's, which the dynamic linker cannot keep apart.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -55,11 +58,26 @@ pinocchio::Model toPinocchio(const gd::Model& ours) {
   return model;
 }
 
-template <typename F> double batchNsPerCall(F& call) {
+// CPU time of this thread (ns): on a shared machine it leaves out the time the thread waits for a core,
+// which wall time counts whenever the batch is preempted.
+double threadCpuNs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e9 * static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec);
+}
+
+struct BatchTime {
+  double wall_ns_per_call;
+  double cpu_ns_per_call;
+};
+
+template <typename F> BatchTime batchNsPerCall(F& call) {
+  const double cpu_start = threadCpuNs();
   const auto start = Clock::now();
   for (int k = 0; k < kCallsPerBatch; ++k) call(k % kStates);
   const std::chrono::duration<double, std::nano> elapsed = Clock::now() - start;
-  return elapsed.count() / kCallsPerBatch;
+  const double cpu_ns = threadCpuNs() - cpu_start;
+  return {elapsed.count() / kCallsPerBatch, cpu_ns / kCallsPerBatch};
 }
 
 double median(std::vector<double> x) {
@@ -67,17 +85,37 @@ double median(std::vector<double> x) {
   return x[x.size() / 2];
 }
 
+struct Medians {
+  std::vector<double> wall_ns, cpu_ns;  // per callable
+};
+
 // Median ns per call of each callable; their batches alternate, so a busy machine slows both alike.
-template <typename... F> std::vector<double> medianNsPerCall(F&&... calls) {
-  std::vector<std::vector<double>> samples(sizeof...(calls));
+template <typename... F> Medians medianNsPerCall(F&&... calls) {
+  std::vector<std::vector<double>> wall(sizeof...(calls)), cpu(sizeof...(calls));
   (batchNsPerCall(calls), ...);  // warm-up
   for (int b = 0; b < kBatches; ++b) {
     std::size_t k = 0;
-    ((samples[k++].push_back(batchNsPerCall(calls))), ...);
+    (([&] {
+       const BatchTime t = batchNsPerCall(calls);
+       wall[k].push_back(t.wall_ns_per_call);
+       cpu[k++].push_back(t.cpu_ns_per_call);
+     }()),
+     ...);
   }
-  std::vector<double> medians;
-  for (const auto& s : samples) medians.push_back(median(s));
-  return medians;
+  Medians m;
+  for (std::size_t k = 0; k < wall.size(); ++k) {
+    m.wall_ns.push_back(median(wall[k]));
+    m.cpu_ns.push_back(median(cpu[k]));
+  }
+  return m;
+}
+
+void printTable(const char* clock_name, const std::vector<double>& ns) {
+  std::printf("%s\n", clock_name);
+  std::printf("%-40s %10s %12s %8s\n", "call", "ours (ns)", "Pinocchio", "ratio");
+  std::printf("%-40s %10.0f %12.0f %8.2f\n", "rnea (Newton-Euler, floating base)", ns[0], ns[1], ns[0] / ns[1]);
+  std::printf("%-40s %10.0f %12.0f %8.2f\n", "crba (mass matrix)", ns[2], ns[3], ns[2] / ns[3]);
+  std::printf("%-40s %10.0f %12s %8s\n", "single-support contact inverse dynamics", ns[4], "-", "-");
 }
 
 }  // namespace
@@ -123,14 +161,12 @@ int main(int argc, char** argv) {
   auto ours_single = [&](int s) {
     sink += gd::contactInverseDynamics(biped, contact, gd::Support::kRight, stance, q_b[s], qd_b[s], qdd_b[s]).tau_nm[0];
   };
-  const std::vector<double> ns = medianNsPerCall(ours_rnea, pin_rnea, ours_crba, pin_crba, ours_single);
+  const Medians m = medianNsPerCall(ours_rnea, pin_rnea, ours_crba, pin_crba, ours_single);
 
   std::printf("gait_dynamics vs Pinocchio %d.%d.%d on %s (median of %d batches of %d calls)\n", PINOCCHIO_MAJOR_VERSION,
               PINOCCHIO_MINOR_VERSION, PINOCCHIO_PATCH_VERSION, urdf, kBatches, kCallsPerBatch);
-  std::printf("%-40s %10s %12s %8s\n", "call", "ours (ns)", "Pinocchio", "ratio");
-  std::printf("%-40s %10.0f %12.0f %8.2f\n", "rnea (Newton-Euler, floating base)", ns[0], ns[1], ns[0] / ns[1]);
-  std::printf("%-40s %10.0f %12.0f %8.2f\n", "crba (mass matrix)", ns[2], ns[3], ns[2] / ns[3]);
-  std::printf("%-40s %10.0f %12s %8s\n", "single-support contact inverse dynamics", ns[4], "-", "-");
+  printTable("thread CPU time per call", m.cpu_ns);
+  printTable("wall time per call", m.wall_ns);
   std::printf("(checksum %.3g)\n", sink);
   return 0;
 }

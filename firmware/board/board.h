@@ -49,6 +49,11 @@ uint32_t board_micros(void);
 /* Free-running count of CPU clock cycles (from SysTick), for timing short stretches of code such as one
  * tick; wraps, so subtract. The POSIX board counts nanoseconds of its clock instead. */
 uint32_t board_cycles(void);
+/* Free-running count, in board_cycles() units, of the time spent in the board's interrupt handlers
+ * (UART bytes, ADC conversions, the tick), so that a caller timing a stretch of code can tell its own
+ * work from the handlers that ran in the middle of it; wraps, so subtract. The POSIX board has no
+ * interrupts and returns 0. */
+uint32_t board_irq_cycles(void);
 
 /* ---- Dynamixel bus (USART1, 1 Mbps, half duplex) ------------------------------------------------ */
 

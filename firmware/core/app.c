@@ -49,8 +49,6 @@ static const char *const state_names[APP_STATE_COUNT] = {
     [APP_STATE_FALLBACK] = "FALLBACK"};
 GAIT_STATIC_ASSERT(sizeof state_names / sizeof state_names[0] == APP_STATE_COUNT, "a name per state");
 
-/* Bytes moved from the bus per board_dxl_receive call; the loop drains until empty. */
-#define DXL_RX_CHUNK 32u
 #define US_PER_S 1000000u
 #define TORQUE_OFF 0u
 
@@ -323,22 +321,21 @@ static void poll_buttons(app_t *app) {
   }
 }
 
-/* Keeps the receive side empty and hands every status packet to the monitor. */
+/* Takes up to APP_DXL_RX_BYTES_PER_TICK received bytes and hands every status packet to the monitor. */
 static void drain_bus(app_t *app) {
-  uint8_t chunk[DXL_RX_CHUNK];
-  size_t n;
-  while ((n = board_dxl_receive(chunk, sizeof chunk)) > 0) {
-    app->stats.dxl_rx_bytes += (uint32_t)n;
-    for (size_t i = 0; i < n; ++i) {
-      dxl_packet_t packet;
-      dxl_parse_result_t result = dxl_parser_feed(&app->dxl_parser, chunk[i], &packet);
-      if (result == DXL_PARSE_PACKET) {
-        app->stats.dxl_rx_packets++;
-        monitor_on_status(&app->monitor, &packet);
-      } else if (result != DXL_PARSE_PENDING) {
-        app->stats.dxl_rx_bad++;
-        if (result == DXL_PARSE_BAD_CHECKSUM) monitor_on_corrupt(&app->monitor, packet.id);
-      }
+  uint8_t chunk[APP_DXL_RX_BYTES_PER_TICK];
+  const size_t n = board_dxl_receive(chunk, sizeof chunk);
+  app->stats.dxl_rx_bytes += (uint32_t)n;
+  for (size_t i = 0; i < n;) {
+    dxl_packet_t packet;
+    dxl_parse_result_t result;
+    i += dxl_parser_feed_bytes(&app->dxl_parser, &chunk[i], n - i, &packet, &result);
+    if (result == DXL_PARSE_PACKET) {
+      app->stats.dxl_rx_packets++;
+      monitor_on_status(&app->monitor, &packet);
+    } else if (result != DXL_PARSE_PENDING) {
+      app->stats.dxl_rx_bad++;
+      if (result == DXL_PARSE_BAD_CHECKSUM) monitor_on_corrupt(&app->monitor, packet.id);
     }
   }
 }
@@ -441,6 +438,7 @@ static void output(app_t *app, uint32_t ticks_elapsed, bool just_started) {
 
 void app_tick(app_t *app, uint32_t ticks_elapsed) {
   const uint32_t started = board_cycles();
+  const uint32_t irq_before = board_irq_cycles();
   app->stats.ticks += ticks_elapsed;
   if (ticks_elapsed > 1u) app->stats.missed_ticks += ticks_elapsed - 1u;
   app->board_status = board_status();
@@ -493,12 +491,18 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
 
   output(app, ticks_elapsed, before != APP_STATE_WALK && app->state == APP_STATE_WALK);
 
-  /* Measured here, so it covers the core's work (interpolation, packet) but not the interrupts that
-   * send the bytes. Wrap-safe by subtraction. */
-  uint32_t cost = board_cycles() - started;
+  /* Elapsed time, so it includes any interrupt handler that ran during the tick: in the emulator a
+   * whole frame's transmit interrupts or a reply's receive interrupts can, since its UART takes no
+   * time per byte. The handlers' share is counted apart (board_irq_cycles). Wrap-safe by subtraction. */
+  const uint32_t cost = board_cycles() - started;
+  const uint32_t irq = board_irq_cycles() - irq_before;
+  const uint32_t work = irq < cost ? cost - irq : 0u;
   app->stats.tick_cycles_last = cost;
   if (cost > app->stats.tick_cycles_max) app->stats.tick_cycles_max = cost;
   const bool walking = app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING;
-  if (walking && before == app->state && app->controller.packets == pc_packets && cost > app->stats.tick_cycles_walk_max)
-    app->stats.tick_cycles_walk_max = cost;
+  if (walking && before == app->state && app->controller.packets == pc_packets) {
+    if (cost > app->stats.tick_cycles_walk_max) app->stats.tick_cycles_walk_max = cost;
+    if (work > app->stats.tick_work_cycles_walk_max) app->stats.tick_work_cycles_walk_max = work;
+    if (irq > app->stats.tick_irq_cycles_walk_max) app->stats.tick_irq_cycles_walk_max = irq;
+  }
 }

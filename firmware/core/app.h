@@ -88,6 +88,12 @@ enum app_fault_bit {
 /* The broadcast that switches torque off is repeated on this many ticks: it gets no reply, so a
  * corrupted copy would go unnoticed. */
 #define APP_TORQUE_OFF_SENDS 3u
+/* Bytes taken from the Dynamixel bus per tick: two status replies. A tick polls one servo, so one
+ * reply arrives per tick; the second catches up on replies that came in together (the emulator
+ * delivers them in bursts), and the bound keeps a burst or line noise from stretching a tick. A
+ * backlog waits in the board's receive buffer; one that overflows it is reported
+ * (BOARD_STATUS_DXL_RX_LOST). */
+#define APP_DXL_RX_BYTES_PER_TICK (2u * MONITOR_REPLY_BYTES)
 
 typedef struct {
   bool autostart;       /* request WALK right after boot, without waiting for START */
@@ -136,9 +142,15 @@ typedef struct {
   uint32_t tick_cycles_last; /* cost of the last app_tick in board_cycles() units */
   uint32_t tick_cycles_max;  /* the most expensive one since boot */
   uint32_t fallbacks;        /* times FALLBACK was entered */
-  /* The most expensive walking tick (WALK or STOPPING) that answered no PC request: the gait's own
-   * cost (interpolation, balance, packet, status poll), which the 3000-instruction budget is about. */
+  /* The most expensive walking tick (WALK or STOPPING) that answered no PC request, as elapsed time:
+   * the gait's own cost (interpolation, balance, packet, status poll) and any interrupt handler that
+   * ran during it. */
   uint32_t tick_cycles_walk_max;
+  /* Over the same ticks, the most costly one's own work, the handlers that ran during it taken out
+   * (board_irq_cycles): the cost the 3000-instruction budget is about; and, reported beside it, the
+   * most handler time inside one such tick. The two maxima can come from different ticks. */
+  uint32_t tick_work_cycles_walk_max;
+  uint32_t tick_irq_cycles_walk_max;
 } app_stats_t;
 
 typedef struct app {

@@ -57,7 +57,9 @@ enum ct_address {
   CT_BALANCE_ANKLE_PITCH = 92, /* i16 RW */
   CT_BALANCE_ANKLE_ROLL = 94,  /* i16 RW */
   CT_TICK_CYCLES_WALK_MAX = 96, /* u32 R the most costly walking tick without PC requests (app.h) */
-  CT_RESERVED_FIRST = 100,  /* 100..127 R  0, for later fields */
+  CT_TICK_WORK_CYCLES_WALK_MAX = 100, /* u32 R the same ticks' own work: interrupt handlers excluded */
+  CT_TICK_IRQ_CYCLES_WALK_MAX = 104,  /* u32 R the most interrupt-handler time inside one of them */
+  CT_RESERVED_FIRST = 108,  /* 108..127 R  0, for later fields */
   CT_UPLOAD_DATA = 128,     /* u8[CT_UPLOAD_DATA_BYTES] W  the next bytes of the staged table; reads 0 */
   CT_BYTES = 192,
 };

@@ -83,6 +83,8 @@ void controller_snapshot(const app_t *app, uint8_t *table) {
   put_u32(table, CT_SERVO_REPLIES, app->monitor.replies);
   put_u16(table, CT_FALLBACKS, app->stats.fallbacks);
   put_u32(table, CT_TICK_CYCLES_WALK_MAX, app->stats.tick_cycles_walk_max);
+  put_u32(table, CT_TICK_WORK_CYCLES_WALK_MAX, app->stats.tick_work_cycles_walk_max);
+  put_u32(table, CT_TICK_IRQ_CYCLES_WALK_MAX, app->stats.tick_irq_cycles_walk_max);
   for (unsigned g = 0; g < BALANCE_GROUPS; ++g)
     put_u16(table, CT_BALANCE_HIP_ROLL + GAIN_BYTES * g, (uint16_t)app->balance.gain[g]);
 }
@@ -112,7 +114,7 @@ static uint8_t upload_error(bank_upload_status_t status, bank_upload_status_t wa
 static uint8_t write_table(app_t *app, uint8_t address, const uint8_t *data, uint8_t length) {
   if (address == CT_UPLOAD_DATA && length <= CT_UPLOAD_DATA_BYTES)
     return upload_error(app_upload_chunk(app, data, length), BANK_UPLOAD_STAGING);
-  if (address >= CT_BALANCE_HIP_ROLL && address < CT_RESERVED_FIRST) return write_gains(app, address, data, length);
+  if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX) return write_gains(app, address, data, length);
   if (address != CT_COMMAND || length != 1u) return DXL_ERR_RANGE;
   switch (data[0]) {
     case CT_COMMAND_NONE: return NO_ERROR;

@@ -14,6 +14,9 @@ GAIT_STATIC_ASSERT(MONITOR_READ_BYTES == 8u, "position, speed, load (2 bytes eac
 /* Reply layout of the status READ, offsets into its parameters. */
 #define REPLY_POSITION (AX_PRESENT_POSITION - MONITOR_READ_ADDRESS)
 #define REPLY_VOLTAGE (AX_PRESENT_VOLTAGE - MONITOR_READ_ADDRESS)
+/* Byte offsets in the status READ: FF FF ID LEN INST ADDRESS COUNT CHECKSUM. */
+#define POLL_ID 2u /* after the two header bytes */
+#define POLL_CHECKSUM (MONITOR_POLL_BYTES - 1u)
 /* Errors that are the servo's own condition; Angle Limit, Range, Checksum and Instruction are about a
  * packet and say nothing about the servo's health. */
 #define SERVO_HEALTH_ERRORS (DXL_ERR_OVERLOAD | DXL_ERR_OVERHEATING | DXL_ERR_INPUT_VOLTAGE)
@@ -40,6 +43,11 @@ void monitor_init(monitor_t *m, const gt_table_t *table) {
   memset(m, 0, sizeof *m);
   m->joint_count = table->joint_count;
   m->ids = table->dxl_id;
+  /* gt_table_open refuses repeated IDs, so each entry names one joint. */
+  for (uint8_t j = 0; j < m->joint_count; ++j) m->joint_by_id[m->ids[j]] = (uint8_t)(j + 1u);
+  const uint8_t params[2] = {MONITOR_READ_ADDRESS, MONITOR_READ_BYTES};
+  (void)dxl_encode(m->poll_template, sizeof m->poll_template, 0u, DXL_INST_READ, params, sizeof params);
+  m->poll_sum = (uint8_t)~m->poll_template[POLL_CHECKSUM];
 }
 
 void monitor_use_gyro(monitor_t *m, const gyro_t *gyro) {
@@ -54,11 +62,7 @@ void monitor_use_gyro(monitor_t *m, const gyro_t *gyro) {
   m->absent_ticks = 0;
 }
 
-int monitor_joint_of(const monitor_t *m, uint8_t id) {
-  for (uint8_t j = 0; j < m->joint_count; ++j)
-    if (m->ids[j] == id) return j;
-  return -1;
-}
+int monitor_joint_of(const monitor_t *m, uint8_t id) { return (int)m->joint_by_id[id] - 1; }
 
 bool monitor_all_known(const monitor_t *m) {
   for (uint8_t j = 0; j < m->joint_count; ++j)
@@ -76,8 +80,12 @@ size_t monitor_poll(monitor_t *m, uint8_t *out, size_t capacity) {
   }
   m->polled[j] = true;
   m->answered[j] = false;
-  const uint8_t params[2] = {MONITOR_READ_ADDRESS, MONITOR_READ_BYTES};
-  return dxl_encode(out, capacity, m->ids[j], DXL_INST_READ, params, sizeof params);
+  if (capacity < MONITOR_POLL_BYTES) return 0;
+  const uint8_t id = m->ids[j];
+  memcpy(out, m->poll_template, MONITOR_POLL_BYTES);
+  out[POLL_ID] = id;
+  out[POLL_CHECKSUM] = (uint8_t)~(uint8_t)(m->poll_sum + id);
+  return MONITOR_POLL_BYTES;
 }
 
 void monitor_on_status(monitor_t *m, const dxl_packet_t *packet) {

@@ -39,6 +39,7 @@ enum fallback_cause_bit {
 #define MONITOR_READ_ADDRESS AX_PRESENT_POSITION
 #define MONITOR_READ_BYTES (AX_PRESENT_TEMPERATURE + 1u - AX_PRESENT_POSITION)
 #define MONITOR_POLL_BYTES (DXL_OVERHEAD_BYTES + 2u)
+#define MONITOR_REPLY_BYTES (DXL_OVERHEAD_BYTES + MONITOR_READ_BYTES) /* a servo's status reply to it */
 /* Polls of one servo in a row without an answer before it counts as missing. With 18 joints and an 8 ms
  * tick that is 3 x 18 x 8 = 432 ms, and a reply has a whole round (144 ms) to arrive. */
 #define MONITOR_MISSES_MAX 3u
@@ -67,7 +68,14 @@ typedef struct {
   /* servos */
   uint8_t joint_count;
   const uint8_t *ids;                 /* the table's Dynamixel IDs */
+  /* Joint index + 1 of each Dynamixel ID, 0 for an ID that is not watched: a reply finds its joint
+   * with one load instead of a search (every ID byte value has an entry). */
+  uint8_t joint_by_id[UINT8_MAX + 1u];
   uint8_t next;                       /* joint polled next */
+  /* The status READ is built once by the shared codec for ID 0; a poll copies it and patches the ID
+   * and the checksum, which is the complement of the rest's sum plus the ID. */
+  uint8_t poll_template[MONITOR_POLL_BYTES];
+  uint8_t poll_sum; /* LEN + INST + parameters of the template (its ID is 0) */
   uint8_t misses[GT_MAX_JOINTS];
   bool polled[GT_MAX_JOINTS];         /* asked at least once */
   bool answered[GT_MAX_JOINTS];       /* answered since it was last asked */

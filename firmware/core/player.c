@@ -39,20 +39,28 @@ void player_rewind(player_t *player) {
 }
 
 void player_sample(player_t *player) {
-  if (player_has_table(player)) gt_interp_sample(&player->interp, &player->table, player->play_us, player->pos_q);
+  if (!player_has_table(player)) return;
+  gt_interp_sample(&player->interp, &player->table, player->play_us, player->pos_q);
+  gt_interp_prepare(&player->interp, &player->table, PLAYER_PREPARE_JOINTS);
 }
 
 size_t player_encode(player_t *player) {
-  const gt_table_t *table = &player->table;
   if (!player_has_table(player)) return 0;
-  uint8_t sum = player->template_sum;
-  for (uint8_t j = 0; j < table->joint_count; ++j) {
-    uint16_t goal = gt_goal_position(player->pos_q[j]);
-    uint8_t *at = &player->packet[PLAYER_GOAL_OFFSET(j)];
-    player->goal[j] = goal;
-    at[0] = dxl_lo(goal);
-    at[1] = dxl_hi(goal);
-    sum = (uint8_t)(sum + at[0] + at[1]);
+  /* Locals and a running pointer: the byte stores could alias any field, so reading the count or the
+   * checksum through player inside the loop would reload them for every joint. */
+  const uint8_t joints = player->table.joint_count;
+  const int32_t *pos_q = player->pos_q;
+  uint16_t *goals = player->goal;
+  uint8_t *at = &player->packet[PLAYER_GOAL_OFFSET(0)];
+  uint32_t sum = player->template_sum; /* only the low byte counts, as in the codec */
+  for (uint8_t j = 0; j < joints; ++j, at += 1u + PLAYER_GOAL_BYTES) {
+    /* Held in 32 bits: the stores keep the bytes they need, so no narrowing is spent on them. */
+    const uint32_t goal = gt_goal_position(pos_q[j]);
+    goals[j] = (uint16_t)goal;
+    at[0] = (uint8_t)goal;        /* low byte first, as dxl_lo/dxl_hi */
+    at[1] = (uint8_t)(goal >> 8u);
+    /* goal + (goal >> 8) is lo + 256 hi + hi, which is lo + hi in the low byte the checksum keeps. */
+    sum += goal + (goal >> 8u);
   }
   player->packet[player->packet_bytes - 1u] = (uint8_t)~sum;
   return player->packet_bytes;

@@ -26,6 +26,10 @@ extern "C" {
 /* Room after the frame for one short packet the app sends in the same transmission (a servo status
  * READ: DXL_OVERHEAD_BYTES + 2 parameters), so that the bus turns around once per tick. */
 #define PLAYER_TAIL_BYTES_MAX 16u
+/* Joints of the next segment's Hermite coefficients computed ahead on each frame (gt_interp_prepare),
+ * so that no tick pays for a whole segment: 18 joints take 3 frames, GT_MAX_JOINTS 4. A segment shorter
+ * than that is computed on the frame that enters it, as without preparation. */
+#define PLAYER_PREPARE_JOINTS 6u
 
 typedef struct {
   gt_table_t table;   /* zeroed while no valid table is open */
@@ -51,7 +55,8 @@ void player_rewind(player_t *player);
  * returns its length; 0 if no table is open. The play time does not move. */
 size_t player_frame(player_t *player);
 /* player_frame in two halves, so that the app can correct the positions (balance, ramps) between them:
- * player_sample interpolates pos_q (Q4) at the current play time; player_encode turns pos_q into the
+ * player_sample interpolates pos_q (Q4) at the current play time and prepares PLAYER_PREPARE_JOINTS
+ * joints of the next segment; player_encode turns pos_q into the
  * SYNC_WRITE in player->packet, clamping each to the servo range, and returns its length (0 without a
  * table). player_frame is player_sample then player_encode. */
 void player_sample(player_t *player);

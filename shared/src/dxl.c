@@ -57,7 +57,8 @@ void dxl_parser_reset(dxl_parser_t *parser) {
   parser->received = 0;
 }
 
-dxl_parse_result_t dxl_parser_feed(dxl_parser_t *ps, uint8_t byte, dxl_packet_t *packet) {
+/* The state machine for one byte; inline so that dxl_parser_feed_bytes runs it without a call. */
+static inline dxl_parse_result_t feed_byte(dxl_parser_t *ps, uint8_t byte, dxl_packet_t *packet) {
   switch (ps->state) {
     case WAIT_HEADER1:
       if (byte == DXL_HEADER_BYTE) ps->state = WAIT_HEADER2;
@@ -106,4 +107,38 @@ dxl_parse_result_t dxl_parser_feed(dxl_parser_t *ps, uint8_t byte, dxl_packet_t 
       dxl_parser_reset(ps);
       return DXL_PARSE_PENDING;
   }
+}
+
+dxl_parse_result_t dxl_parser_feed(dxl_parser_t *ps, uint8_t byte, dxl_packet_t *packet) {
+  return feed_byte(ps, byte, packet);
+}
+
+size_t dxl_parser_feed_bytes(dxl_parser_t *ps, const uint8_t *bytes, size_t length, dxl_packet_t *packet,
+                             dxl_parse_result_t *result) {
+  size_t i = 0;
+  while (i < length) {
+    if (ps->state == WAIT_PARAMS) {
+      /* The parameters in one run: each is stored and summed, and only the last changes the state. */
+      const size_t wanted = (size_t)(ps->length - DXL_LEN_OVERHEAD) - ps->received;
+      const size_t run = wanted < length - i ? wanted : length - i;
+      uint8_t *to = &ps->params[ps->received];
+      uint8_t sum = ps->sum;
+      for (size_t k = 0; k < run; ++k) {
+        to[k] = bytes[i + k];
+        sum = (uint8_t)(sum + bytes[i + k]);
+      }
+      ps->sum = sum;
+      ps->received = (uint8_t)(ps->received + run);
+      if (run == wanted) ps->state = WAIT_CHECKSUM;
+      i += run;
+      continue;
+    }
+    const dxl_parse_result_t r = feed_byte(ps, bytes[i++], packet);
+    if (r != DXL_PARSE_PENDING) {
+      *result = r;
+      return i;
+    }
+  }
+  *result = DXL_PARSE_PENDING;
+  return length;
 }

@@ -216,46 +216,66 @@ const char *gt_status_text(gt_status_t status) {
 
 void gt_interp_init(gt_interp_t *interp) { memset(interp, 0, sizeof *interp); }
 
-/* Loads the Hermite coefficients of segment [key, key+1] in the form
- * p(s) = p0 + s (c1 + s (c2 + s c3)), s in [0, 1), with tangents m = v * segment length.
- * Both keys are walked with running pointers: this runs on the firmware tick that enters a segment. */
-static void load_segment(gt_interp_t *in, const gt_table_t *t, uint16_t key) {
+/* The key after `key` that starts a segment: the next one, or on a loop the first. False at the end of
+ * a one-shot table, and for a loop of one segment, which follows itself. */
+static bool successor_segment(const gt_table_t *t, uint16_t key, uint16_t *next) {
+  const uint16_t last_segment = (uint16_t)(t->key_count - 2u);
+  if (key < last_segment) {
+    *next = (uint16_t)(key + 1u);
+    return true;
+  }
+  *next = 0;
+  return (t->flags & GT_FLAG_LOOP) && key != 0u;
+}
+
+/* Timing of segment [key, key+1]. */
+static void load_timing(gt_segment_t *seg, const gt_table_t *t, uint16_t key) {
   const uint8_t *k0 = key_ptr(t, key);
+  seg->key = key;
+  seg->start_us = rd_u32(k0);
+  seg->length_us = rd_u32(k0 + GT_KEY_BYTES(t->joint_count)) - seg->start_us;
+  seg->inv_length_q32 = 0xFFFFFFFFu / seg->length_us;
+}
+
+/* Hermite coefficients of joints [from, to) of the segment whose timing is loaded, in the form
+ * p(s) = p0 + s (c1 + s (c2 + s c3)), s in [0, 1), with tangents m = v * segment length. Both keys are
+ * walked with running pointers: this runs on firmware ticks. */
+static void load_joints(gt_segment_t *seg, const gt_table_t *t, uint8_t from, uint8_t to) {
+  const uint8_t *k0 = key_ptr(t, seg->key);
   const uint8_t *k1 = k0 + GT_KEY_BYTES(t->joint_count);
-  uint32_t start_us = rd_u32(k0);
-  uint32_t length_us = rd_u32(k1) - start_us;
   /* Segment length in seconds, Q12, rounded. */
-  int32_t scale_q12 = (int32_t)(((length_us << TANGENT_SCALE_BITS) + MICROS_PER_SECOND / 2u) / MICROS_PER_SECOND);
+  int32_t scale_q12 =
+      (int32_t)(((seg->length_us << TANGENT_SCALE_BITS) + MICROS_PER_SECOND / 2u) / MICROS_PER_SECOND);
   const uint32_t tangent_shift = TANGENT_SCALE_BITS + GT_VEL_FRAC_BITS - GT_POS_FRAC_BITS;
-  const uint8_t *s0 = k0 + GT_KEY_TIME_BYTES;
-  const uint8_t *s1 = k1 + GT_KEY_TIME_BYTES;
-  for (uint8_t j = 0; j < t->joint_count; ++j, s0 += GT_JOINT_SAMPLE_BYTES, s1 += GT_JOINT_SAMPLE_BYTES) {
+  const uint8_t *s0 = k0 + GT_KEY_TIME_BYTES + (uint32_t)from * GT_JOINT_SAMPLE_BYTES;
+  const uint8_t *s1 = k1 + GT_KEY_TIME_BYTES + (uint32_t)from * GT_JOINT_SAMPLE_BYTES;
+  for (uint8_t j = from; j < to; ++j, s0 += GT_JOINT_SAMPLE_BYTES, s1 += GT_JOINT_SAMPLE_BYTES) {
     int32_t p0 = (int16_t)rd_u16(s0);
     int32_t p1 = (int16_t)rd_u16(s1);
     /* |v| < 2^15 and scale < 2^13 (segments up to 1 s), so the product fits 32 bits. */
     int32_t m0 = ((int32_t)(int16_t)rd_u16(s0 + 2) * scale_q12) >> tangent_shift;
     int32_t m1 = ((int32_t)(int16_t)rd_u16(s1 + 2) * scale_q12) >> tangent_shift;
     int32_t d = p1 - p0;
-    in->p0[j] = p0;
-    in->c1[j] = m0;
-    in->c2[j] = 3 * d - 2 * m0 - m1;
-    in->c3[j] = -2 * d + m0 + m1;
+    seg->p0[j] = p0;
+    seg->c1[j] = m0;
+    seg->c2[j] = 3 * d - 2 * m0 - m1;
+    seg->c3[j] = -2 * d + m0 + m1;
   }
-  in->segment = key;
-  in->start_us = start_us;
-  in->length_us = length_us;
-  in->inv_length_q32 = 0xFFFFFFFFu / length_us;
-  in->valid = true;
 }
 
 /* Last key index whose time is <= t_us, for t_us < duration. */
 static uint16_t find_segment(const gt_interp_t *in, const gt_table_t *t, uint32_t t_us) {
   uint16_t last_segment = (uint16_t)(t->key_count - 2u);
-  /* Playback moves forward: try the cached segment and its successor before searching. */
-  if (in->valid && t_us >= in->start_us) {
-    uint16_t k = in->segment;
-    if (t_us < in->start_us + in->length_us) return k;
-    if (k < last_segment && t_us < gt_key_time_us(t, (uint16_t)(k + 2u))) return (uint16_t)(k + 1u);
+  /* Playback moves forward: try the cached segment, the one being prepared after it (the first one
+   * again when a loop wraps) and the cached one's successor before searching. */
+  if (in->valid) {
+    const gt_segment_t *cur = &in->segment[in->current];
+    const gt_segment_t *next = &in->segment[in->current ^ 1u];
+    if (t_us - cur->start_us < cur->length_us) return cur->key;
+    if (in->next_joints > 0u && t_us - next->start_us < next->length_us) return next->key;
+    uint16_t k = cur->key;
+    if (t_us >= cur->start_us && k < last_segment && t_us < gt_key_time_us(t, (uint16_t)(k + 2u)))
+      return (uint16_t)(k + 1u);
   }
   uint16_t lo = 0, hi = last_segment;
   while (lo < hi) {
@@ -266,9 +286,9 @@ static uint16_t find_segment(const gt_interp_t *in, const gt_table_t *t, uint32_
   return lo;
 }
 
-/* (a * s) >> PHASE_BITS with s in Q16. Relies on arithmetic right shift of negative values, which
- * GCC and Clang guarantee. */
-static int32_t mul_phase(int32_t a, uint32_t s_q16) { return (int32_t)(((int64_t)a * (int64_t)s_q16) >> PHASE_BITS); }
+/* (a * s) >> PHASE_BITS with s in Q16 (0 <= s < 2^16, so a signed 32-bit operand: one SMULL on the
+ * Cortex-M3). Relies on arithmetic right shift of negative values, which GCC and Clang guarantee. */
+static int32_t mul_phase(int32_t a, int32_t s_q16) { return (int32_t)(((int64_t)a * s_q16) >> PHASE_BITS); }
 
 void gt_interp_sample(gt_interp_t *in, const gt_table_t *t, uint32_t t_us, int32_t *pos_q) {
   uint32_t duration = t->duration_us;
@@ -279,20 +299,40 @@ void gt_interp_sample(gt_interp_t *in, const gt_table_t *t, uint32_t t_us, int32
     return;
   }
   uint16_t segment = find_segment(in, t, t_us);
-  if (!in->valid || segment != in->segment) load_segment(in, t, segment);
-  uint32_t into_us = t_us - in->start_us;
-  uint32_t s_q16 = (uint32_t)(((uint64_t)into_us * in->inv_length_q32) >> (32u - PHASE_BITS));
+  gt_segment_t *cur = &in->segment[in->current];
+  if (!in->valid || segment != cur->key) {
+    gt_segment_t *next = &in->segment[in->current ^ 1u];
+    if (in->valid && in->next_joints == t->joint_count && next->key == segment) {
+      in->current ^= 1u; /* gt_interp_prepare computed it ahead */
+      cur = next;
+    } else {
+      load_timing(cur, t, segment);
+      load_joints(cur, t, 0, t->joint_count);
+    }
+    in->valid = true;
+    in->next_joints = 0; /* the other buffer now waits for the new segment's successor */
+  }
+  uint32_t into_us = t_us - cur->start_us;
+  /* into_us < length_us, so s < 2^16 and fits a signed 32-bit value. */
+  int32_t s_q16 = (int32_t)(((uint64_t)into_us * cur->inv_length_q32) >> (32u - PHASE_BITS));
   for (uint8_t j = 0; j < t->joint_count; ++j) {
-    int32_t acc = in->c3[j];
-    acc = in->c2[j] + mul_phase(acc, s_q16);
-    acc = in->c1[j] + mul_phase(acc, s_q16);
-    pos_q[j] = in->p0[j] + mul_phase(acc, s_q16);
+    int32_t acc = cur->c3[j];
+    acc = cur->c2[j] + mul_phase(acc, s_q16);
+    acc = cur->c1[j] + mul_phase(acc, s_q16);
+    pos_q[j] = cur->p0[j] + mul_phase(acc, s_q16);
   }
 }
 
-uint16_t gt_goal_position(int32_t pos_q) {
-  int32_t rounded = (pos_q + GT_POS_ONE / 2) >> GT_POS_FRAC_BITS;
-  if (rounded < 0) return 0;
-  if (rounded > GT_SERVO_POSITION_MAX) return GT_SERVO_POSITION_MAX;
-  return (uint16_t)rounded;
+void gt_interp_prepare(gt_interp_t *in, const gt_table_t *t, uint8_t max_joints) {
+  const uint8_t joints = t->joint_count;
+  if (!in->valid || in->next_joints >= joints || max_joints == 0u) return;
+  gt_segment_t *next = &in->segment[in->current ^ 1u];
+  if (in->next_joints == 0u) {
+    uint16_t key;
+    if (!successor_segment(t, in->segment[in->current].key, &key)) return;
+    load_timing(next, t, key);
+  }
+  uint8_t to = (uint8_t)(joints - in->next_joints > max_joints ? in->next_joints + max_joints : joints);
+  load_joints(next, t, in->next_joints, to);
+  in->next_joints = to;
 }

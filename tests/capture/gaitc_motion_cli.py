@@ -1,8 +1,10 @@
-"""gaitc motion on capture files, run as a user runs it: the summaries of the three real files, and the
-one-line error with exit code 1 for truncated and malformed ones.
+"""gaitc motion and gaitc compile on capture files, run as a user runs them: the summaries of the three
+real files, a table compiled from each, and the one-line error with exit code 1 (and no table) for
+truncated and malformed ones.
 
-Usage: gaitc_motion_cli.py GAITC DATA_DIR WORK_DIR
-Prints 'N passed, N failed' and exits non-zero on any failure.
+Usage: gaitc_motion_cli.py GAITC DATA_DIR WORK_DIR [--sanitized]
+With --sanitized (the ASan/UBSan tree, where the dynamics filter takes minutes) only the kinematic
+compiles run. Prints 'N passed, N failed' and exits non-zero on any failure.
 """
 import os
 import subprocess
@@ -15,7 +17,15 @@ def run(gaitc, *args):
     return subprocess.run([gaitc, "motion", *args], capture_output=True, text=True, check=False)
 
 
-def main(gaitc, data_dir, work_dir):
+def compile_table(gaitc, motion, table, *options):
+    if os.path.exists(table):
+        os.remove(table)  # a table left by an earlier run must not count for this one
+    return subprocess.run([gaitc, "compile", "--motion", motion, "-o", table, *options], capture_output=True, text=True,
+                          check=False)
+
+
+def main(gaitc, data_dir, work_dir, *flags):
+    sanitized = "--sanitized" in flags
     os.makedirs(work_dir, exist_ok=True)
     results = []
 
@@ -27,7 +37,8 @@ def main(gaitc, data_dir, work_dir):
     # residuals (reference notes §1.2, §2.1, §2.2).
     expected = {
         "opensim/subject01_walk1.trc": ["frames   151 at 60.0 Hz", "markers  41:", "treadmill yes", "stride   right 1.233 s",
-                                        "ik       none"],
+                                        "ik       Gait2354 estimated joint centres",
+                                        "joint centres estimated from OpenSim Gait2354 markers"],
         "c3d/walking5.c3d": ["frames   1103 at 250.0 Hz", "markers  40:", "analog   12 channels at 2000.0 Hz, 2 force plates",
                              "treadmill no", "ik       walking5 joint centres", "right knee"],
         "bvh/scaled_131_01.bvh": ["frames   995 at 120.0 Hz", "markers  38:", "channels 96 per frame",
@@ -38,6 +49,23 @@ def main(gaitc, data_dir, work_dir):
         check(f"summary of {relative} exits 0", result.returncode == 0, result.stderr)
         for needle in needles:
             check(f"summary of {relative} says '{needle}'", needle in result.stdout, result.stdout)
+
+    # Each real file compiles into a table: joint centres, marker IK (eq. 18), the stride from the heel
+    # strikes, the retarget; the summary on stderr says how the points became joint angles.
+    for relative in expected:
+        table = os.path.join(work_dir, os.path.basename(relative) + ".gtbl")
+        result = compile_table(gaitc, os.path.join(data_dir, relative), table, "--kinematic")
+        check(f"kinematic compile of {relative} exits 0", result.returncode == 0, result.stderr)
+        check(f"kinematic compile of {relative} writes the table", os.path.exists(table))
+        check(f"kinematic compile of {relative} reports the IK", "gaitc: ik       residual rms" in result.stderr, result.stderr)
+    # The paper's whole route on its own data: subject01's markers through the dynamics filter, with the
+    # dense check passing.
+    if not sanitized:
+        table = os.path.join(work_dir, "subject01_filtered.gtbl")
+        result = compile_table(gaitc, os.path.join(data_dir, "opensim/subject01_walk1.trc"), table, "--no-report")
+        check("filtered compile of subject01_walk1.trc exits 0", result.returncode == 0, result.stderr)
+        check("filtered compile of subject01_walk1.trc passes the dense check", "samples at 1 kHz pass" in result.stdout,
+              result.stdout)
 
     # Truncated copies of each file: exit 1 and one line naming the file and saying 'truncated'.
     for relative, keep_fraction in [("opensim/subject01_walk1.trc", 0.5), ("c3d/walking5.c3d", 0.5),
@@ -53,6 +81,10 @@ def main(gaitc, data_dir, work_dir):
         result = run(gaitc, path)
         lines = result.stderr.strip().splitlines()
         check(f"truncated {relative} exits 1", result.returncode == EXIT_INPUT_ERROR, f"rc {result.returncode}")
+        table = os.path.join(work_dir, "cut_" + os.path.basename(relative) + ".gtbl")
+        compiled = compile_table(gaitc, path, table, "--kinematic")
+        check(f"compile of truncated {relative} exits 1", compiled.returncode == EXIT_INPUT_ERROR, f"rc {compiled.returncode}")
+        check(f"compile of truncated {relative} writes no table", not os.path.exists(table))
         check(f"truncated {relative} gives one line", len(lines) == 1 and lines[0].startswith(f"gaitc: error: {path}: truncated"),
               result.stderr)
 
@@ -72,4 +104,4 @@ def main(gaitc, data_dir, work_dir):
 
 
 if __name__ == "__main__":
-    sys.exit(main(*sys.argv[1:4]))
+    sys.exit(main(*sys.argv[1:]))

@@ -69,6 +69,8 @@ MarkerSet robot_markers(const std::vector<std::array<double, kJointsPerLeg>>& fr
 MarkerIkOptions pure_eq18() {
   MarkerIkOptions options;
   options.remove_foot_yaw = false;
+  options.match_flat_foot_pitch = false;
+  options.match_straight_leg = false;
   options.twist_roll_weight_m2_per_rad2 = 0.0;
   return options;
 }

@@ -1,5 +1,6 @@
 // gait_dynamics on its own terms: second routes to the same quantities, physical checks of the contact
 // dynamics, exact derivatives against finite differences, no heap allocation, and bad-input errors.
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -182,6 +183,46 @@ TEST_F(Dynamics, SingleSupportTorquesEqualPapersProjectedForm) {
     const VectorXd H = gd::rnea(model(), data, q, v, zero_a);
     const VectorXd tau_paper = projection.transpose() * (A * a + H);
     EXPECT_LE((s.tau_nm - tau_paper).norm(), kExactTol * tau_paper.norm());
+  }
+}
+
+// Protects the elementary-rotation shortcuts (BodyTpl::rotation_kind, which every Bioloid joint takes): the
+// same model with every body marked kGeneral, so that the general 3x3 products run instead, gives the same
+// Newton-Euler forces, mass matrix, placements and single-support solution on either foot.
+TEST_F(Dynamics, ElementaryRotationShortcutsEqualGeneralProducts) {
+  gd::Biped general = biped_;
+  int shortcuts = 0;
+  for (gd::BodyTpl<double>& b : general.model.bodies) {
+    shortcuts += b.rotation_kind != gd::RotationKind::kGeneral;
+    b.rotation_kind = gd::RotationKind::kGeneral;
+  }
+  ASSERT_EQ(shortcuts, nj());  // else this test compares the general path with itself
+  gd::Data data(model()), data_general(general.model);
+  gd::ContactData cd(model()), cd_general(general.model);
+  const auto close = [](const auto& x, const auto& reference) {
+    return (x - reference).norm() <= kExactTol * std::max(1.0, reference.norm());
+  };
+  for (int i = 0; i < kRandomStates; ++i) {
+    const VectorXd q = randomConfiguration(), v = randomVector(model().nv, kRateSpread), a = randomVector(model().nv, kAccelSpread);
+    EXPECT_TRUE(close(gd::rnea(model(), data, q, v, a), gd::rnea(general.model, data_general, q, v, a)));
+    EXPECT_TRUE(close(gd::crba(model(), data, q), gd::crba(general.model, data_general, q)));
+    gd::forwardKinematics(model(), data, q);
+    gd::forwardKinematics(general.model, data_general, q);
+    for (std::size_t b = 0; b < data.oMi.size(); ++b) {
+      EXPECT_TRUE(close(data.oMi[b].rotation, data_general.oMi[b].rotation));
+      EXPECT_TRUE(close(data.oMi[b].translation, data_general.oMi[b].translation));
+    }
+    const VectorXd q_b = q.tail(nj()), qd_b = v.tail(nj()), qdd_b = a.tail(nj());
+    for (gd::Support support : {gd::Support::kRight, gd::Support::kLeft}) {
+      const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, support, soleAtOrigin(), q_b, qd_b, qdd_b);
+      const gd::ContactSolution& g =
+          gd::contactInverseDynamics(general, cd_general, support, soleAtOrigin(), q_b, qd_b, qdd_b);
+      EXPECT_TRUE(close(s.tau_nm, g.tau_nm));
+      EXPECT_TRUE(close(s.right.wrench_world + s.left.wrench_world, g.right.wrench_world + g.left.wrench_world));
+      EXPECT_TRUE(close(s.base_pose.translation, g.base_pose.translation));
+      EXPECT_TRUE(close(s.base_velocity, g.base_velocity));
+      EXPECT_TRUE(close(s.base_acceleration, g.base_acceleration));
+    }
   }
 }
 

@@ -8,3 +8,12 @@ target_link_libraries(test_filter PRIVATE gait_filter gait_motion gait_retarget 
 target_compile_definitions(test_filter PRIVATE "GAIT_BIOLOID_URDF=\"${GAIT_BIOLOID_URDF}\""
                                                "GAIT_BIOLOID_SERVO_MAP=\"${GAIT_BIOLOID_MODEL_DIR}/servo_map.csv\"")
 gtest_discover_tests(test_filter TEST_PREFIX "filter." DISCOVERY_TIMEOUT 60)
+
+# The support phase read back from a table (gait/filter/stride_support.hpp), on synthetic strides and the
+# kinematic table of the built-in walk.
+add_executable(test_stride_support test_stride_support.cpp)
+target_link_libraries(test_stride_support PRIVATE gait_filter gait_table gait_motion gait_retarget gait_robot
+                                                  GTest::gtest_main gait_host_warnings)
+target_compile_definitions(test_stride_support PRIVATE "GAIT_BIOLOID_URDF=\"${GAIT_BIOLOID_URDF}\""
+                                                       "GAIT_BIOLOID_SERVO_MAP=\"${GAIT_BIOLOID_MODEL_DIR}/servo_map.csv\"")
+gtest_discover_tests(test_stride_support TEST_PREFIX "filter." DISCOVERY_TIMEOUT 60)

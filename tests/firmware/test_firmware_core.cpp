@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <deque>
+#include <random>
 #include <vector>
 
 #include "app.h"
@@ -233,6 +234,26 @@ TEST_F(FirmwareCore, BusRepliesAreDrainedAndCounted) {
   EXPECT_EQ(app.stats.dxl_rx_bad, 1u);
 }
 
+// Protects the per-tick bound on the bus drain: a burst of replies (as the emulator delivers them) is
+// taken APP_DXL_RX_BYTES_PER_TICK at a time over the following ticks, in order, with nothing lost.
+TEST_F(FirmwareCore, BurstOfRepliesIsDrainedOverTicksWithoutLoss) {
+  const auto image = fwtest::make_table({});
+  boot(image);
+  const std::vector<uint8_t> reply = {0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC}; // ID 1, no error
+  const unsigned replies = 7; // 42 bytes: more than one tick's budget, less than two
+  static_assert(7 * 6 > APP_DXL_RX_BYTES_PER_TICK && 7 * 6 < 2 * APP_DXL_RX_BYTES_PER_TICK, "two ticks");
+  for (unsigned i = 0; i < replies; ++i) bus.replies.insert(bus.replies.end(), reply.begin(), reply.end());
+  const size_t burst = bus.replies.size();
+  app_tick(&app, 1);
+  EXPECT_EQ(app.stats.dxl_rx_bytes, APP_DXL_RX_BYTES_PER_TICK) << "one tick takes at most its budget";
+  EXPECT_EQ(bus.replies.size(), burst - APP_DXL_RX_BYTES_PER_TICK);
+  app_tick(&app, 1);
+  EXPECT_TRUE(bus.replies.empty());
+  EXPECT_EQ(app.stats.dxl_rx_bytes, burst);
+  EXPECT_EQ(app.stats.dxl_rx_packets, replies) << "a packet split across two ticks is still whole";
+  EXPECT_EQ(app.stats.dxl_rx_bad, 0u);
+}
+
 // Protects the main loop itself: fw_run boots, ticks at the table's own period (not the default), sends a
 // frame and kicks the watchdog once per tick, and returns when the POSIX board ends the run.
 TEST_F(FirmwareCore, FwRunTicksAtTheTablePeriodUntilTheLimit) {
@@ -314,6 +335,126 @@ TEST(Player, FrameAddressesOnlyTheTableJoints) {
   ASSERT_EQ(fwtest::decode_sync_write(std::vector<uint8_t>(player.packet, player.packet + length), &frame), "");
   EXPECT_EQ(frame.ids, (std::vector<uint8_t>{11, 12, 13}));
   EXPECT_EQ(frame.goals, fwtest::reference_goals(image, 0));
+}
+
+// Protects the interpolator's preparation ahead (gt_interp_prepare, which the player runs every frame):
+// the positions are the ones a fresh interpolator gives, forward through loops, with segments shorter
+// than the preparation takes, for one-shot tables and a one-segment loop, and after jumps.
+TEST(Player, PreparedSegmentsGiveTheReferencePositions) {
+  struct Case {
+    const char *name;
+    fwtest::TableSpec spec;
+    uint32_t step_us;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"18 joints, 8 ms frames", {}, 8000});
+  fwtest::TableSpec short_segments;
+  short_segments.keys = 60; // 17 ms segments: 2 frames, fewer than the preparation needs
+  cases.push_back({"short segments", short_segments, 8000});
+  fwtest::TableSpec one_shot;
+  one_shot.flags = 0;
+  cases.push_back({"one shot", one_shot, 6000});
+  fwtest::TableSpec one_segment;
+  one_segment.keys = 2;
+  cases.push_back({"one-segment loop", one_segment, 7000});
+  fwtest::TableSpec wide;
+  wide.joints = GT_MAX_JOINTS;
+  wide.keys = 5;
+  cases.push_back({"widest table", wide, 2000});
+  for (const Case &c : cases) {
+    const auto image = fwtest::make_table(c.spec);
+    player_t player;
+    ASSERT_EQ(player_open(&player, image.data(), image.size()), GT_OK) << c.name;
+    const uint32_t duration = player.table.duration_us;
+    for (uint32_t k = 0; k * c.step_us < 3 * duration; ++k) {
+      const uint32_t t = player_time_us(&player);
+      const size_t length = player_frame(&player);
+      Frame frame;
+      ASSERT_EQ(fwtest::decode_sync_write(std::vector<uint8_t>(player.packet, player.packet + length), &frame), "");
+      ASSERT_EQ(frame.goals, fwtest::reference_goals(image, t)) << c.name << " t=" << t;
+      player_advance(&player, c.step_us);
+    }
+  }
+  // Jumps in any direction, with a partly prepared segment in between.
+  const auto image = fwtest::make_table({});
+  player_t player;
+  ASSERT_EQ(player_open(&player, image.data(), image.size()), GT_OK);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<uint32_t> jump(0, 2 * player.table.duration_us);
+  for (int i = 0; i < 500; ++i) {
+    player_advance(&player, i % 3 == 0 ? jump(rng) : 8000u);
+    const uint32_t t = player_time_us(&player);
+    const size_t length = player_frame(&player);
+    Frame frame;
+    ASSERT_EQ(fwtest::decode_sync_write(std::vector<uint8_t>(player.packet, player.packet + length), &frame), "");
+    ASSERT_EQ(frame.goals, fwtest::reference_goals(image, t)) << "t=" << t;
+  }
+}
+
+// Protects the drain's bulk parser: dxl_parser_feed_bytes, fed any split of a stream of good, corrupted,
+// truncated and garbage frames, gives the same results, in the same order, as feeding byte by byte.
+TEST(DxlParser, FeedBytesMatchesFeedingOneByteAtATime) {
+  std::mt19937 rng(11);
+  std::vector<uint8_t> stream;
+  for (int i = 0; i < 400; ++i) {
+    std::vector<uint8_t> params(rng() % 12);
+    for (auto &b : params) b = static_cast<uint8_t>(rng());
+    std::vector<uint8_t> packet(DXL_OVERHEAD_BYTES + params.size());
+    packet.resize(dxl_encode(packet.data(), packet.size(), static_cast<uint8_t>(rng() % 254), 0, params.data(), params.size()));
+    switch (rng() % 5) {
+      case 0: packet.back() ^= 0x5A; break;                 // bad checksum
+      case 1: packet.resize(packet.size() / 2); break;      // cut short
+      case 2: packet[3] = static_cast<uint8_t>(rng() % 2); break; // LEN below 2
+      case 3: packet.insert(packet.begin(), static_cast<uint8_t>(rng())); break; // noise first
+      default: break;
+    }
+    stream.insert(stream.end(), packet.begin(), packet.end());
+  }
+  struct Outcome {
+    dxl_parse_result_t result;
+    uint8_t id, error;
+    std::vector<uint8_t> params;
+    bool operator==(const Outcome &o) const {
+      return result == o.result && id == o.id && error == o.error && params == o.params;
+    }
+  };
+  auto record = [](dxl_parse_result_t r, const dxl_packet_t &p, std::vector<Outcome> *out) {
+    Outcome o{r, 0, 0, {}};
+    if (r == DXL_PARSE_PACKET || r == DXL_PARSE_BAD_CHECKSUM) {
+      o.id = p.id;
+      o.error = p.inst_or_error;
+      o.params.assign(p.params, p.params + p.param_count);
+    }
+    out->push_back(o);
+  };
+  std::vector<Outcome> one_by_one, bulk;
+  dxl_parser_t a;
+  dxl_parser_reset(&a);
+  for (uint8_t byte : stream) {
+    dxl_packet_t p;
+    dxl_parse_result_t r = dxl_parser_feed(&a, byte, &p);
+    if (r != DXL_PARSE_PENDING) record(r, p, &one_by_one);
+  }
+  dxl_parser_t b;
+  dxl_parser_reset(&b);
+  size_t at = 0;
+  while (at < stream.size()) {
+    const size_t run = std::min<size_t>(stream.size() - at, 1 + rng() % 40);
+    size_t i = 0;
+    while (i < run) {
+      dxl_packet_t p;
+      dxl_parse_result_t r;
+      const size_t used = dxl_parser_feed_bytes(&b, &stream[at + i], run - i, &p, &r);
+      ASSERT_GT(used, 0u);
+      ASSERT_LE(used, run - i);
+      i += used;
+      if (r != DXL_PARSE_PENDING) record(r, p, &bulk);
+      else ASSERT_EQ(i, run) << "PENDING only when the bytes ran out";
+    }
+    at += run;
+  }
+  ASSERT_GT(one_by_one.size(), 150u); // many outcomes of every kind, not a stream the parser skips
+  EXPECT_TRUE(one_by_one == bulk);
 }
 
 } // namespace

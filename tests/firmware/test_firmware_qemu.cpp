@@ -334,6 +334,11 @@ TEST(FirmwareQemu, StreamsItsCompiledInTableAtTheConfiguredRate) {
   std::vector<uint8_t> cost = transact(pc, DXL_INST_READ, {CT_TICK_CYCLES_WALK_MAX, 4});
   if (cost.size() == DXL_OVERHEAD_BYTES + 4u)
     std::printf("qemu: costliest walking tick %u SysTick counts\n", rd32(cost, DXL_PREFIX_BYTES));
+  // The same ticks' own work (interrupt handlers excluded), and the most handler time inside one.
+  std::vector<uint8_t> split = transact(pc, DXL_INST_READ, {CT_TICK_WORK_CYCLES_WALK_MAX, 8});
+  if (split.size() == DXL_OVERHEAD_BYTES + 8u)
+    std::printf("qemu: costliest walking tick's own work %u SysTick counts, interrupts in one tick %u at most\n",
+                rd32(split, DXL_PREFIX_BYTES), rd32(split, DXL_PREFIX_BYTES + 4));
   // TICK_CYCLES_LAST as a READ finds it is the tick before the one that handles the READ: usually a
   // plain walking tick. The smallest of a few is the cost of a tick without a segment entry.
   uint32_t plain = UINT32_MAX;

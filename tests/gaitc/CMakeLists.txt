@@ -6,7 +6,10 @@ add_dependencies(test_gaitc gaitc)
 target_compile_definitions(test_gaitc PRIVATE
   GAITC_PATH="$<TARGET_FILE:gaitc>"
   GAIT_REFERENCE_DIR="${GAIT_REFERENCE_DIR}"
-  GAIT_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+  GAIT_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
+  # The Python gaitc plots its reports with (host/gaitc/CMakeLists.txt): the report tests expect the plots
+  # exactly when it can import matplotlib.
+  GAIT_PLOT_PYTHON="${GAIT_PLOT_PYTHON}")
 include(GoogleTest)
 gtest_discover_tests(test_gaitc)
 # The default compile runs the dynamics filter, which takes minutes in the sanitizers' Debug build; there

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -34,8 +35,15 @@ struct GaitcRun {
 
 using gait_test::scratch_dir;
 
-// Runs gaitc with `args`, its stdout and stderr captured through files in `dir`.
-inline GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir) {
+// An environment variable set for one gaitc run only.
+struct EnvVar {
+  std::string name;
+  std::string value;
+};
+
+// Runs gaitc with `args` (and `env` added to its environment), its stdout and stderr captured through
+// files in `dir`.
+inline GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir, const std::vector<EnvVar>& env = {}) {
   const std::string out_path = (dir / "gaitc.stdout").string();
   const std::string err_path = (dir / "gaitc.stderr").string();
   std::vector<std::string> argv_strings = {GAITC_PATH};
@@ -49,6 +57,7 @@ inline GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir)
     const int err_fd = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(out_fd, STDOUT_FILENO);
     ::dup2(err_fd, STDERR_FILENO);
+    for (const EnvVar& var : env) ::setenv(var.name.c_str(), var.value.c_str(), 1);
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }

@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -26,11 +30,63 @@ using gaitc_test::scratch_dir;
 
 std::string walk_ik_path() { return std::string(GAIT_REFERENCE_DIR) + "/data/opensim/subject01_walk1_ik.mot"; }
 
-// The files in `dir`: after a failed run there must be none, not even a temporary one.
+// The files in `dir`, sorted: after a failed run there must be none, not even a temporary one.
 std::vector<std::string> files_in(const fs::path& dir) {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
   return names;
+}
+
+// A CSV file as rows of fields, the header first.
+std::vector<std::vector<std::string>> read_csv(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  const std::string text = gait::read_text_file(path.string());
+  for (std::string_view line : gait::split_lines(text)) {
+    std::vector<std::string> fields;
+    for (std::string_view field : gait::split_fields(line, ',')) fields.emplace_back(field);
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+// The index of column `name` in a CSV header, or the header's size if it has none.
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
+// A number field of report.json ("key": value), NaN if it is missing.
+double json_number(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\": ";
+  const std::size_t at = json.find(tag);
+  return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + tag.size()));
+}
+
+// Whether the Python gaitc plots with (GAIT_PLOT_PYTHON, fixed at build time) has matplotlib: a report
+// must then have its plots, and otherwise say in one line that it skipped them.
+bool plots_available() {
+  const std::string command = "'" + std::string(GAIT_PLOT_PYTHON) + "' -c 'import matplotlib' >/dev/null 2>&1";
+  return std::system(command.c_str()) == 0;
+}
+
+// The plot files a report directory holds when the plots were made.
+const std::vector<std::string> kPlotFiles = {"friction.png", "index.html", "joints.png", "torques.png", "zmp.png"};
+
+// A report directory holds report.json and series.csv, and the plots exactly when `plotted`; nothing
+// else, in particular no temporary file of an interrupted write.
+void expect_report_files(const fs::path& dir, bool plotted) {
+  std::vector<std::string> expected = {"report.json", "series.csv"};
+  if (plotted) expected.insert(expected.end(), kPlotFiles.begin(), kPlotFiles.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(files_in(dir), expected) << dir;
+}
+
+// The stderr lines of a run that mention `word`.
+std::vector<std::string> lines_with(const GaitcRun& run, const std::string& word) {
+  std::vector<std::string> found;
+  for (const std::string& line : run.err_lines())
+    if (line.find(word) != std::string::npos) found.push_back(line);
+  return found;
 }
 
 // A failed run: the given exit code, exactly one stderr line, starting "gaitc: error: <prefix>".
@@ -60,7 +116,8 @@ TEST(GaitcCli, HasHelpOnEverySubcommand) {
 }
 
 // The demo: the built-in walk compiles with every default into a valid table, the summary shows the
-// stride, the table size and every joint, and a second run writes the same bytes.
+// stride, the table size and every joint, and a second run writes the same bytes. The checks of the
+// report and of the export's support column below reuse this one filtered table.
 TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
 #ifdef GAIT_SANITIZER_BUILD
   GTEST_SKIP() << "the default compile runs the dynamics filter, about 10 minutes per run in the sanitizer "
@@ -76,10 +133,127 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   EXPECT_NE(run.out.find(std::to_string(table.image().size()) + " bytes"), std::string::npos);
   for (const char* joint : {"r_shoulder_swing_joint", "r_knee_joint", "l_ankle_lateral_joint"})
     EXPECT_NE(run.out.find(joint), std::string::npos) << joint;
-  EXPECT_EQ(files_in(dir), std::vector<std::string>{"builtin.gtbl"});
+  // The table and, by default, its report directory beside it, named after it.
+  EXPECT_EQ(files_in(dir), (std::vector<std::string>{"builtin.gtbl", "builtin.report"}));
 
-  ASSERT_EQ(gaitc({"compile", "--motion", "builtin", "-q", "-o", (dir / "again.gtbl").string()}, dir).exit_code, 0);
+  // The report: complete files only, the plots whenever the project's Python has matplotlib (else one
+  // line says they were skipped), report.json tied to the table by its CRC.
+  const fs::path report = dir / "builtin.report";
+  const bool plotted = plots_available();
+  expect_report_files(report, plotted);
+  EXPECT_EQ(lines_with(run, "plots skipped").size(), plotted ? 0u : 1u) << run.err;
+  EXPECT_NE(run.out.find(plotted ? (report / "index.html").string() + " (report.json, series.csv, 4 plots)"
+                                 : report.string() + " (report.json, series.csv; plots skipped)"),
+            std::string::npos) << run.out;
+  const std::string json = gait::read_text_file((report / "report.json").string());
+  EXPECT_NE(json.find("\"passed\": true"), std::string::npos);
+  char crc[32];
+  std::snprintf(crc, sizeof crc, "\"table_crc32\": \"0x%08x\"", table.crc32());
+  EXPECT_NE(json.find(crc), std::string::npos) << crc;
+
+  // The export's support column is what the filter planned: at every sample of the filter's own 1 kHz
+  // check (series.csv) the same foot; right single support for the first step, left for the second, the
+  // switch at exactly the step time, and the seam at the stride's end the next right step.
+  const fs::path csv = dir / "builtin.csv";
+  ASSERT_EQ(gaitc({"export", table_path.string(), "--rate", "1000", "-o", csv.string()}, dir).exit_code, 0);
+  const auto exported = read_csv(csv);
+  const auto series = read_csv(report / "series.csv");
+  const std::size_t support = column(exported.front(), "support");
+  ASSERT_EQ(support, exported.front().size() - 1) << "support is the last column";
+  const std::size_t series_support = column(series.front(), "support");
+  ASSERT_LT(series_support, series.front().size());
+  const double step_s = json_number(json, "step_s");
+  const std::uint32_t duration_us = table.view().duration_us;
+  ASSERT_EQ(std::llround(2.0 * step_s * 1e6), duration_us) << "the table is one stride of two steps";
+  ASSERT_EQ(series.size(), exported.size() - 1) << "the check samples [0, stride), the export [0, stride]";
+  std::vector<std::uint32_t> switches_us;
+  for (std::size_t r = 1; r < exported.size(); ++r) {
+    const auto t_us = static_cast<std::uint32_t>(std::llround(std::stod(exported[r][0]) * 1e6));
+    const std::string& foot = exported[r][support];
+    EXPECT_EQ(foot, t_us % duration_us < duration_us / 2 ? "right" : "left") << "t = " << t_us << " us";
+    if (r < series.size()) {
+      EXPECT_EQ(std::llround(std::stod(series[r][0]) * 1e6), t_us);
+      EXPECT_EQ(foot, series[r][series_support]) << "t = " << t_us << " us";
+    }
+    if (r > 1 && foot != exported[r - 1][support]) switches_us.push_back(t_us);
+  }
+  EXPECT_EQ(switches_us, (std::vector<std::uint32_t>{duration_us / 2, duration_us}));
+
+  // Determinism; --no-report writes the table alone.
+  ASSERT_EQ(gaitc({"compile", "--motion", "builtin", "-q", "--no-report", "-o", (dir / "again.gtbl").string()}, dir)
+                .exit_code,
+            0);
   EXPECT_EQ(gait::read_binary_file((dir / "again.gtbl").string()), table.image());
+  EXPECT_FALSE(fs::exists(dir / "again.report"));
+}
+
+// Without a Python that can plot (here: none at all), a filtered compile still succeeds: the report
+// directory named by --report gets report.json and series.csv, one stderr line says the plots were
+// skipped and how to get them, and the plots of an earlier run there are removed rather than left to
+// describe another gait.
+TEST(GaitcCli, ReportWithoutPlotsWhenPythonIsMissing) {
+#ifdef GAIT_SANITIZER_BUILD
+  GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
+#endif
+  const fs::path dir = scratch_dir();
+  const fs::path report = dir / "custom";
+  fs::create_directory(report);
+  write_text(report / "joints.png", "the plot of an earlier run");
+  const fs::path no_python = dir / "no-python";
+  const GaitcRun run = gaitc({"compile", "--motion", "builtin", "-q", "--report", report.string(), "-o",
+                              (dir / "walk.gtbl").string()},
+                             dir, {{"GAITC_PYTHON", no_python.string()}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<std::string> skipped = lines_with(run, "plots");
+  ASSERT_EQ(skipped.size(), 1u) << run.err;
+  EXPECT_EQ(skipped.front().rfind("gaitc: plots skipped: cannot run " + no_python.string(), 0), 0u) << skipped.front();
+  EXPECT_NE(skipped.front().find("tools/install-deps"), std::string::npos) << skipped.front();
+  EXPECT_NE(skipped.front().find("GAITC_PYTHON"), std::string::npos) << skipped.front();
+  expect_report_files(report, false);
+  EXPECT_EQ(files_in(dir), (std::vector<std::string>{"custom", "walk.gtbl"})) << "no default report beside it";
+}
+
+// A walk the filter cannot make feasible (a friction coefficient of 0.01, which no step meets): exit 4
+// and no table, but the report of the failed run is written, since it is what says which constraint
+// fails; its plots too when the project's Python can draw them.
+TEST(GaitcCli, InfeasibleWalkWritesItsReportAndNoTable) {
+#ifdef GAIT_SANITIZER_BUILD
+  GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
+#endif
+  const fs::path dir = scratch_dir();
+  const GaitcRun run = gaitc({"compile", "--motion", "builtin", "-q", "--mu", "0.01", "-o", (dir / "slippery.gtbl").string()}, dir);
+  EXPECT_EQ(run.exit_code, 4) << run.err;
+  EXPECT_EQ(run.err.rfind("gaitc: no feasible gait for builtin: ", 0), 0u) << run.err;
+  EXPECT_NE(run.err.find("gaitc: no table written; the report of the failed run is in " + (dir / "slippery.report").string()),
+            std::string::npos)
+      << run.err;
+  EXPECT_EQ(files_in(dir), std::vector<std::string>{"slippery.report"});
+  expect_report_files(dir / "slippery.report", plots_available());
+  const std::string json = gait::read_text_file((dir / "slippery.report" / "report.json").string());
+  EXPECT_NE(json.find("\"passed\": false"), std::string::npos);
+  EXPECT_NE(json.find("\"table_crc32\": null"), std::string::npos);
+  EXPECT_EQ(json.find("\"failure\": \"\""), std::string::npos) << "the failure is named";
+  EXPECT_GT(read_csv(dir / "slippery.report" / "series.csv").size(), 1u) << "the raw retarget's samples at least";
+}
+
+// The report options: --report with --kinematic (which runs no filter) and --report with --no-report are
+// command-line errors; a file where the report directory belongs, or a table folder that does not exist,
+// fails at once (before the filter's seconds) with one line; none of them writes anything.
+TEST(GaitcCli, ReportOptionMistakesWriteNothing) {
+  const fs::path dir = scratch_dir();
+  const std::string table = (dir / "walk.gtbl").string();
+  expect_one_line_error(gaitc({"compile", "--kinematic", "--motion", "builtin", "--report", (dir / "r").string(), "-o", table}, dir),
+                        kExitUsage, "--report: a --kinematic compile runs no filter");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--report", (dir / "r").string(), "--no-report", "-o", table}, dir),
+                        kExitUsage, "compile: --report and --no-report exclude each other");
+  const std::string missing_folder = (dir / "no" / "walk.gtbl").string();
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "-o", missing_folder}, dir), kExitInputError,
+                        missing_folder + ": cannot write: No such file or directory");
+  EXPECT_TRUE(files_in(dir).empty());
+  write_text(dir / "walk.report", "a file, not a directory");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "-o", table}, dir), kExitInputError,
+                        (dir / "walk.report").string() + ": cannot create the report directory: a file of that name exists");
+  EXPECT_EQ(files_in(dir), std::vector<std::string>{"walk.report"});
 }
 
 // The kinematic path alone (retarget, spline, keys) is deterministic too, and its summary gives the
@@ -177,6 +351,11 @@ TEST(GaitcCli, ExportsToAFileOrNothing) {
   const GaitcRun to_stdout = gaitc({"export", table.string(), "--format", "csv", "--rate", "50"}, dir);
   ASSERT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
   EXPECT_EQ(to_stdout.out.rfind("t_s,r_shoulder_swing_joint_rad,r_shoulder_swing_joint_units,", 0), 0u);
+  // A kinematic table is the human stride, not a planned step: its support column is "none" throughout.
+  const std::vector<std::string_view> lines = gait::split_lines(to_stdout.out);
+  ASSERT_GT(lines.size(), 2u);
+  EXPECT_EQ(lines.front().substr(lines.front().rfind(',')), ",support");
+  for (std::size_t r = 1; r < lines.size(); ++r) EXPECT_EQ(lines[r].substr(lines[r].rfind(',')), ",none") << "row " << r;
   const fs::path csv = dir / "walk.csv";
   ASSERT_EQ(gaitc({"export", table.string(), "--rate", "50", "-o", csv.string()}, dir).exit_code, 0);
   EXPECT_EQ(gait::read_text_file(csv.string()), to_stdout.out);

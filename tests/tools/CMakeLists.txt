@@ -15,3 +15,7 @@ endif()
 if(tools_env)
   set_tests_properties(tools_pytest PROPERTIES ENVIRONMENT "${tools_env}")
 endif()
+# Label "python-tools": the sanitizer test preset leaves this suite out. Its subject is Python; the C++
+# programs it drives (gaitc, gait-simbus) run under ASan in their own suites, and under ASan this suite's
+# filtered compiles alone took over three minutes of CI.
+set_tests_properties(tools_pytest PROPERTIES LABELS python-tools)

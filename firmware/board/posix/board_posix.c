@@ -164,6 +164,8 @@ uint32_t board_cycles(void) {
   return (uint32_t)((uint64_t)now.tv_sec * (uint64_t)NANOS_PER_SECOND + (uint64_t)now.tv_nsec);
 }
 
+uint32_t board_irq_cycles(void) { return 0; }
+
 bool board_dxl_send(const uint8_t *packet, size_t length) {
   if (length == 0) return false;
   /* The host port writes synchronously, so the bus is never busy when the next tick comes. */

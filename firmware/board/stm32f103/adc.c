@@ -95,7 +95,8 @@ void adc_on_tick(void) {
   convert(steps[step].channel);
 }
 
-void ADC1_2_IRQHandler(void) {
+/* The end of one conversion: store it, then start the burst's next one or switch the mux. */
+static void on_conversion(void) {
   if (!(ADC1->SR & ADC_SR_EOC)) return;
   const adc_step_t *done = &steps[step];
   samples[done->sample] = (uint16_t)(ADC1->DR & ADC_DR_DATA_MASK); /* reading DR clears EOC */
@@ -108,6 +109,12 @@ void ADC1_2_IRQHandler(void) {
   } else {
     convert(steps[step].channel);
   }
+}
+
+void ADC1_2_IRQHandler(void) {
+  const irq_time_t begin = irq_time_begin();
+  on_conversion();
+  irq_time_end(begin);
 }
 
 bool board_adc_read(board_adc_t channel, uint16_t *raw12) {

@@ -104,9 +104,31 @@ uint32_t board_tick_count(void) { return tick_count; }
 
 uint32_t board_hclk_hz(void) { return cycles_per_us * HZ_PER_MHZ; }
 
+static volatile uint32_t irq_cycles; /* board_irq_cycles */
+
+irq_time_t irq_time_begin(void) {
+  irq_time_t begin = {STK->VAL, irq_cycles};
+  return begin;
+}
+
+void irq_time_end(irq_time_t begin) {
+  /* Masked, so that no handler preempts between reading the counter and storing the total. */
+  uint32_t primask = cpu_irq_save();
+  const uint32_t val = STK->VAL;
+  /* SysTick counts down and reloads LOAD: a handler is far shorter than a tick, so it wraps once at
+   * most. */
+  const uint32_t elapsed = begin.systick_val >= val ? begin.systick_val - val : begin.systick_val + STK->LOAD + 1u - val;
+  irq_cycles = begin.total + elapsed;
+  cpu_irq_restore(primask);
+}
+
+uint32_t board_irq_cycles(void) { return irq_cycles; }
+
 void SysTick_Handler(void) {
+  const irq_time_t begin = irq_time_begin();
   tick_count = tick_count + 1u;
   adc_on_tick();
+  irq_time_end(begin);
 }
 
 /* Reads the tick count and SysTick's down-counter as one pair. Called from thread mode with interrupts

@@ -31,6 +31,15 @@ bool board_wait_flag(const volatile uint32_t *reg, uint32_t mask, uint32_t expec
 
 /* board.c: ORs BOARD_STATUS_* bits into the status word; callable from any interrupt. */
 void board_raise_status(uint32_t bits);
+/* board.c: interrupt time for board_irq_cycles. Every handler starts with irq_time_begin and ends with
+ * irq_time_end. A handler that preempts another lies inside the outer one's interval, and the outer
+ * end replaces the total with its own start value plus its whole interval, so nothing counts twice. */
+typedef struct {
+  uint32_t systick_val; /* SysTick's down-counter when the handler started */
+  uint32_t total;       /* board_irq_cycles() then */
+} irq_time_t;
+irq_time_t irq_time_begin(void);
+void irq_time_end(irq_time_t begin);
 /* board.c: SysTick ticks since the tick (re)started, advanced by the SysTick handler. */
 uint32_t board_tick_count(void);
 /* board.c: the AHB (CPU) clock the board runs at, for timeouts counted in poll loops. */

@@ -6,7 +6,9 @@
 #define GAIT_STM32F103_RING_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "stm32f103_regs.h"
 
@@ -36,6 +38,24 @@ static inline bool ring_pop(ring_t *ring, uint8_t *byte) {
   cpu_compiler_barrier();
   ring->tail = tail + 1u;
   return true;
+}
+
+/* Pops up to capacity bytes into out and returns the count. Each index is accessed once for the whole
+ * run rather than once per byte, which keeps draining a status reply cheap on the control tick. */
+static inline size_t ring_pop_many(ring_t *ring, uint8_t *out, size_t capacity) {
+  const uint32_t tail = ring->tail;
+  const uint32_t fill = ring->head - tail;
+  const uint32_t n = fill < capacity ? fill : (uint32_t)capacity;
+  cpu_compiler_barrier(); /* the data is read only after the head that covers it */
+  /* At most two runs: up to the end of the storage, then the wrapped rest (usually nothing). */
+  const uint32_t from = tail & ring->mask;
+  const uint32_t to_end = ring->mask + 1u - from;
+  const uint32_t first = n < to_end ? n : to_end;
+  memcpy(out, &ring->data[from], first);
+  memcpy(out + first, ring->data, n - first);
+  cpu_compiler_barrier();
+  ring->tail = tail + n;
+  return n;
 }
 
 static inline bool ring_empty(const ring_t *ring) { return ring->head == ring->tail; }

@@ -129,17 +129,21 @@ static bool pc_tx_step(usart_t *usart, uint32_t sr) {
 }
 
 void USART1_IRQHandler(void) {
+  const irq_time_t begin = irq_time_begin();
   usart_t *usart = CM530_DXL_USART;
   uint32_t sr = usart->SR;
   usart_receive(usart, sr, &dxl_rx, BOARD_STATUS_DXL_RX_LOST);
   (void)dxl_tx_step(usart, sr);
+  irq_time_end(begin);
 }
 
 void USART3_IRQHandler(void) {
+  const irq_time_t begin = irq_time_begin();
   usart_t *usart = CM530_PC_USART;
   uint32_t sr = usart->SR;
   usart_receive(usart, sr, &pc_rx, BOARD_STATUS_PC_RX_LOST);
   (void)pc_tx_step(usart, sr);
+  irq_time_end(begin);
 }
 
 void uart_poll_transmit(void) {
@@ -166,9 +170,7 @@ bool board_dxl_send(const uint8_t *packet, size_t length) {
 bool board_dxl_tx_busy(void) { return dxl_tx.busy; }
 
 static size_t ring_drain(ring_t *ring, uint8_t *out, size_t capacity) {
-  size_t n = 0;
-  while (n < capacity && ring_pop(ring, &out[n])) ++n;
-  return n;
+  return ring_pop_many(ring, out, capacity);
 }
 
 size_t board_dxl_receive(uint8_t *out, size_t capacity) { return ring_drain(&dxl_rx, out, capacity); }

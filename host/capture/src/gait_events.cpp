@@ -133,14 +133,7 @@ const std::vector<GaitMarkerLayout>& known_gait_layouts() {
   return layouts;
 }
 
-const GaitMarkerLayout* find_gait_layout(const MarkerSet& markers) {
-  for (const GaitMarkerLayout& layout : known_gait_layouts()) {
-    bool complete = true;
-    for (const std::string& name : layout.all_markers()) complete = complete && markers.find_marker(name).has_value();
-    if (complete) return &layout;
-  }
-  return nullptr;
-}
+const GaitMarkerLayout* find_gait_layout(const MarkerSet& markers) { return first_complete(known_gait_layouts(), markers); }
 
 const GaitMarkerLayout& detect_gait_layout(const MarkerSet& markers) {
   if (const GaitMarkerLayout* layout = find_gait_layout(markers)) return *layout;

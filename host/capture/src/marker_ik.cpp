@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "gait/common/error.hpp"
@@ -27,6 +28,10 @@ constexpr double kMaxDamping = 1e3;
 constexpr std::array<bool, kLegJoints> kTwistOrRoll = {true, false, false, false, false, true};
 // A joint this close to a limit counts as on it.
 constexpr double kOnLimit_rad = 1e-9;
+// A foot counts as flat on the ground where its ankle and toe points are both within this of their lowest
+// over the recording: skin and soft tissue move the markers by millimetres while the foot is still, the
+// heel rises by centimetres before toe off.
+constexpr double kFootFlatBand_m = 0.01;
 
 using Vector3 = Eigen::Vector3d;
 using LegVector = Eigen::Matrix<double, kLegJoints, 1>;
@@ -77,6 +82,12 @@ RobotLeg robot_leg(const dynamics::Model& robot, const LegNames& names, const Ma
   leg.frame = {frame(names.knee_link), frame(names.ankle_link), frame(names.sole_link)};
   leg.offset_m = {Vector3::Zero(), Vector3::Zero(), Vector3(options.robot_toe_ahead_of_sole_m, 0.0, 0.0)};
   return leg;
+}
+
+// How far `v` points below the horizontal plane of `up` (unit), in radians.
+double downward_pitch_rad(const Vector3& v, const Vector3& up) {
+  const double vertical = v.dot(up);
+  return std::atan2(-vertical, (v - vertical * up).norm());
 }
 
 Vector3 point_of(const MarkerSet& markers, const std::string& name, std::size_t k) {
@@ -182,14 +193,7 @@ const std::vector<IkMarkerMap>& known_ik_maps() {
   return maps;
 }
 
-const IkMarkerMap* find_ik_map(const MarkerSet& markers) {
-  for (const IkMarkerMap& map : known_ik_maps()) {
-    bool complete = true;
-    for (const std::string& name : map.all_markers()) complete = complete && markers.find_marker(name).has_value();
-    if (complete) return &map;
-  }
-  return nullptr;
-}
+const IkMarkerMap* find_ik_map(const MarkerSet& markers) { return first_complete(known_ik_maps(), markers); }
 
 motion::Motion MarkerIkResult::to_motion() const {
   motion::Motion m;
@@ -221,13 +225,31 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
   dynamics::forwardKinematics(robot, data, q_full);
   std::array<Vector3, kSides> robot_hip;
   std::array<double, kTargets> segment_m{};
+  std::array<double, kSides> robot_foot_pitch_rad{};
+  // Thigh and shank: the rotation about the pelvis' lateral axis from straight down to the robot's segment
+  // in its zero pose. The Bioloid's knee axis lies 14.5 mm behind its hip–ankle line, so its straight leg
+  // (q = 0) has the thigh 11 degrees back and the shank 11 degrees forward; a human straight leg has both
+  // straight down. Turning the human segments by these angles maps a straight leg onto a straight leg;
+  // without it a straight human leg reads as a robot knee bent by 22 degrees. Walking keeps the hip's
+  // abduction and rotation small, so the pelvis' lateral axis stands in for each segment's flexion axis.
+  std::array<Eigen::Matrix3d, kTargets - 1> segment_tilt{};
   for (std::size_t s = 0; s < kSides; ++s) {
     robot_hip[s] = dynamics::framePlacement(robot, data, legs[s].hip_frame).translation;
+    {
+      const Vector3 ankle = dynamics::framePlacement(robot, data, legs[s].frame[1]).translation;
+      const Vector3 toe = dynamics::framePlacement(robot, data, legs[s].frame[2]).act(legs[s].offset_m[2]);
+      robot_foot_pitch_rad[s] = downward_pitch_rad(toe - ankle, Vector3::UnitZ());
+    }
     Vector3 previous = robot_hip[s];
     for (int t = 0; t < kTargets; ++t) {
       const auto placement = dynamics::framePlacement(robot, data, legs[s].frame[static_cast<std::size_t>(t)]);
       const Vector3 point = placement.act(legs[s].offset_m[static_cast<std::size_t>(t)]);
       segment_m[static_cast<std::size_t>(t)] = (point - previous).norm();
+      if (t < kTargets - 1) {
+        const Vector3 segment = point - previous;
+        segment_tilt[static_cast<std::size_t>(t)] =
+            Eigen::AngleAxisd(std::atan2(-segment.x(), -segment.z()), Vector3::UnitY()).toRotationMatrix();
+      }
       previous = point;
     }
   }
@@ -265,6 +287,28 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
     }
     result.foot_yaw_removed_rad[s] = median_rad;
     foot_turn[s] = Eigen::AngleAxisd(-median_rad, Vector3::UnitZ()).toRotationMatrix();
+    // Foot pitch: while the foot is flat on the ground the human ankle-to-toe vector points down by the
+    // foot's own shape (ankle height over marker height), and so does the robot's, by a different angle
+    // (0.04 m ahead of the ankle on a sole 33 mm below it). The difference is added to every frame's foot
+    // vector, so that a flat human foot reads as a flat robot foot rather than as an ankle bent by it.
+    // The foot is flat where ankle and toe point are both within kFootFlatBand_m of their lowest.
+    double ankle_low_m = std::numeric_limits<double>::infinity(), toe_low_m = ankle_low_m;
+    for (std::size_t k = 0; k < markers.frame_count(); ++k) {
+      ankle_low_m = std::min(ankle_low_m, point_of(markers, map.legs[s].ankle, k).dot(up));
+      toe_low_m = std::min(toe_low_m, point_of(markers, map.legs[s].toe, k).dot(up));
+    }
+    std::vector<double> flat_pitch_rad;
+    for (std::size_t k = 0; k < markers.frame_count(); ++k) {
+      const Vector3 ankle = point_of(markers, map.legs[s].ankle, k), toe = point_of(markers, map.legs[s].toe, k);
+      if (ankle.dot(up) < ankle_low_m + kFootFlatBand_m && toe.dot(up) < toe_low_m + kFootFlatBand_m)
+        flat_pitch_rad.push_back(downward_pitch_rad(toe - ankle, up));
+    }
+    result.foot_pitch_added_rad[s] = 0.0;
+    if (options.match_flat_foot_pitch && !flat_pitch_rad.empty()) {
+      std::nth_element(flat_pitch_rad.begin(), flat_pitch_rad.begin() + static_cast<std::ptrdiff_t>(flat_pitch_rad.size() / 2),
+                       flat_pitch_rad.end());
+      result.foot_pitch_added_rad[s] = robot_foot_pitch_rad[s] - flat_pitch_rad[flat_pitch_rad.size() / 2];
+    }
   }
 
   std::array<LegSolver, kSides> solvers{LegSolver(robot, legs[0], options), LegSolver(robot, legs[1], options)};
@@ -284,7 +328,14 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
       Vector3 previous = robot_hip[s];
       for (int t = 0; t < kTargets; ++t) {
         Vector3 direction = pelvis * (chain[static_cast<std::size_t>(t + 1)] - chain[static_cast<std::size_t>(t)]);
-        if (t == kTargets - 1) direction = foot_turn[s] * direction;
+        if (t < kTargets - 1 && options.match_straight_leg) direction = segment_tilt[static_cast<std::size_t>(t)] * direction;
+        if (t == kTargets - 1) {
+          direction = foot_turn[s] * direction;
+          // Pitched down about the foot's own horizontal lateral axis (up × foot), in the pelvis frame.
+          const Vector3 lateral = Vector3::UnitZ().cross(direction);
+          if (lateral.norm() > 0.0)
+            direction = Eigen::AngleAxisd(result.foot_pitch_added_rad[s], lateral.normalized()) * direction;
+        }
         if (!(direction.norm() > 0.0))
           throw InputError(markers.source, std::string(kSideNames[s]) + " " + kTargetNames[t] + " coincides with the point above it");
         previous += direction.normalized() * segment_m[static_cast<std::size_t>(t)];

@@ -80,6 +80,12 @@ class TreeBuilder {
         b.joint_placement = body_M_joint;
         b.placement_is_translation = body_M_joint.rotation == Matrix3<double>::Identity();
         b.axis = axis.normalized();
+        if (b.placement_is_translation) {
+          // A unit axis along a coordinate axis: the body's placement is an elementary rotation.
+          for (int k = 0; k < 3; ++k)
+            if (std::abs(b.axis[k]) == 1.0 && b.axis[(k + 1) % 3] == 0.0 && b.axis[(k + 2) % 3] == 0.0)
+              b.rotation_kind = static_cast<RotationKind>(static_cast<int>(RotationKind::kAboutX) + k);
+        }
         b.idx_q = model_.nq++;
         b.idx_v = model_.nv++;
         b.nv = 1;

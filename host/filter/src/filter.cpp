@@ -11,6 +11,8 @@ namespace gait::filter {
 namespace {
 
 constexpr double kMicrosPerSecond = 1e6;
+/// Where a table image keeps its CRC-32, little-endian (shared/TABLE_FORMAT.md, header offset 24).
+constexpr std::size_t kTableCrcOffset = 24;
 /// Progress goes to the log every this many evaluations (and at the last).
 constexpr int kLogEvery = 5;
 /// The crouch of the fallback start (rad): hip and ankle pitch back, knee bent, as the stock RoboPlus
@@ -216,24 +218,34 @@ void gaitSummary(std::ostringstream& o, const DenseCheck& check, const char* ind
 std::string seriesCsv(const FilterResult& r) {
   const DenseCheck& f = r.check;
   const DenseCheck& raw = r.raw_check;
+  // A run that failed in the optimiser never checked a table: the rows are the raw retarget's, with the
+  // filtered columns empty, so that the report of a failed run still shows what the human walk asks for.
+  const bool filtered = f.samples > 0;
+  const std::vector<std::string>& names = raw.joint_names;
   std::ostringstream o;
   o << "time_s,support";
-  for (const std::string& name : f.joint_names) o << ",q_" << name << "_rad";
-  for (const std::string& name : f.joint_names) o << ",qref_" << name << "_rad";
-  for (const std::string& name : f.joint_names) o << ",tau_" << name << "_nm";
-  for (const std::string& name : f.joint_names) o << ",rawtau_" << name << "_nm";
+  for (const std::string& name : names) o << ",q_" << name << "_rad";
+  for (const std::string& name : names) o << ",qref_" << name << "_rad";
+  for (const std::string& name : names) o << ",tau_" << name << "_nm";
+  for (const std::string& name : names) o << ",rawtau_" << name << "_nm";
   o << ",zmp_x_m,zmp_y_m,raw_zmp_x_m,raw_zmp_y_m,normal_force_n,tangential_force_n,raw_normal_force_n,"
        "raw_tangential_force_n\n";
-  const std::size_t n = std::min(f.time_s.size(), raw.time_s.size());
-  const std::size_t nj = f.joint_names.size();
+  const std::size_t n = filtered ? std::min(f.time_s.size(), raw.time_s.size()) : raw.time_s.size();
+  const std::size_t nj = names.size();
+  // A filtered column's cell: empty when the run has no filtered samples.
+  const auto cell = [filtered](const std::vector<double>* series, std::size_t k) {
+    return filtered ? number((*series)[k]) : std::string();
+  };
   for (std::size_t k = 0; k < n; ++k) {
-    o << number(f.time_s[k]) << "," << (f.support[k] == 0 ? "right" : "left");
-    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.q_rad[m][k]);
-    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.q_ref_rad.empty() ? 0.0 : f.q_ref_rad[m][k]);
-    for (std::size_t m = 0; m < nj; ++m) o << "," << number(f.torque_nm[m][k]);
+    const int support = filtered ? f.support[k] : raw.support[k];
+    o << number(filtered ? f.time_s[k] : raw.time_s[k]) << "," << (support == 0 ? "right" : "left");
+    for (std::size_t m = 0; m < nj; ++m) o << "," << cell(filtered ? &f.q_rad[m] : nullptr, k);
+    // The raw retarget's own trajectory is the reference.
+    for (std::size_t m = 0; m < nj; ++m) o << "," << number(raw.q_rad[m][k]);
+    for (std::size_t m = 0; m < nj; ++m) o << "," << cell(filtered ? &f.torque_nm[m] : nullptr, k);
     for (std::size_t m = 0; m < nj; ++m) o << "," << number(raw.torque_nm[m][k]);
-    o << "," << number(f.zmp_x_m[k]) << "," << number(f.zmp_y_m[k]) << "," << number(raw.zmp_x_m[k]) << ","
-      << number(raw.zmp_y_m[k]) << "," << number(f.normal_force_n[k]) << "," << number(f.tangential_force_n[k]) << ","
+    o << "," << cell(&f.zmp_x_m, k) << "," << cell(&f.zmp_y_m, k) << "," << number(raw.zmp_x_m[k]) << ","
+      << number(raw.zmp_y_m[k]) << "," << cell(&f.normal_force_n, k) << "," << cell(&f.tangential_force_n, k) << ","
       << number(raw.normal_force_n[k]) << "," << number(raw.tangential_force_n[k]) << "\n";
   }
   return o.str();
@@ -261,8 +273,25 @@ std::string reportJson(const FilterResult& r, const FilterOptions& options) {
   o << "  \"tracking_cost_rad2\": " << number(r.solution.tracking_cost) << ",\n";
   o << "  \"solver_status\": " << quotedJson(r.solution.status) << ",\n";
   o << "  \"max_interpolator_disagreement_units\": " << number(r.check.max_interpolator_disagreement_units) << ",\n";
+  // The table's CRC-32 (header bytes 24..27, TABLE_FORMAT.md) ties a report directory to the table it
+  // describes; a failed run wrote no table.
+  if (r.table.size() >= kTableCrcOffset + 4) {
+    std::uint32_t crc = 0;
+    for (int b = 3; b >= 0; --b) crc = crc << 8 | r.table[kTableCrcOffset + b];
+    char text[16];
+    std::snprintf(text, sizeof text, "0x%08x", crc);
+    o << "  \"table_crc32\": " << quotedJson(text) << ",\n";
+  } else {
+    o << "  \"table_crc32\": null,\n";
+  }
+  o << "  \"support\": " << quotedJson("right single support on [0, step_s), left on [step_s, stride_s)") << ",\n";
+  // A run that failed in the optimiser checked no table: there is no filtered gait to summarise.
   o << "  \"filtered\": ";
-  gaitSummary(o, r.check, "  ");
+  if (r.check.samples > 0) {
+    gaitSummary(o, r.check, "  ");
+  } else {
+    o << "null";
+  }
   o << ",\n  \"raw_retarget\": ";
   gaitSummary(o, r.raw_check, "  ");
   o << "\n}\n";

@@ -128,8 +128,8 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   for (int j = 0; j < kLegJointCount; ++j) {
     const auto& body = model.bodies[leg_model_index_[j] + 1];
     for (int k = 0; k < K; ++k) {
-      lower_[j * K + k] = body.lower_rad;
-      upper_[j * K + k] = body.upper_rad;
+      lower_[j * K + k] = body.lower_rad + config.position_margin_rad;
+      upper_[j * K + k] = body.upper_rad - config.position_margin_rad;
     }
   }
 

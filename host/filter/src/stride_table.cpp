@@ -29,6 +29,12 @@ std::vector<int> mirrorIndex(const dynamics::Model& model) {
   return mirror;
 }
 
+dynamics::Support strideSupport(double t_s, double step_s) {
+  const double stride_s = 2.0 * step_s;
+  const double t = t_s - stride_s * std::floor(t_s / stride_s);
+  return t < step_s ? dynamics::Support::kRight : dynamics::Support::kLeft;
+}
+
 dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
                               double t_s, double* q_b, double* qd_b, double* qdd_b) {
   const double T = problem.config().step_s;

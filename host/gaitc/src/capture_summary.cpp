@@ -3,11 +3,11 @@
 #include "capture_summary.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 
 #include "commands.hpp"
 #include "gait/capture/bvh_reader.hpp"
+#include "gait/capture/capture_walk.hpp"
 #include "gait/capture/c3d_reader.hpp"
 #include "gait/capture/gait_events.hpp"
 #include "gait/capture/marker_ik.hpp"
@@ -23,15 +23,6 @@ namespace capture = gait::capture;
 
 // Names listed before "..." on the markers line: enough to recognise a marker set at a glance.
 constexpr std::size_t kListedMarkers = 8;
-
-std::string extension_of(const std::string& path) {
-  const std::size_t dot = path.find_last_of('.');
-  const std::size_t slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string extension = path.substr(dot);
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return extension;
-}
 
 void print_markers(const capture::MarkerSet& markers, const char* kind) {
   std::printf("motion   %s: %s\n", markers.source.c_str(), kind);
@@ -51,20 +42,18 @@ void print_times(const char* label, const std::vector<capture::GaitEvent>& event
   std::printf(" s\n");
 }
 
-// The marker IK onto the robot (eq. 18) over the span where its points are all seen: residuals per
-// target point and the range of each leg joint.
-void print_ik(const capture::MarkerSet& markers, const capture::IkMarkerMap& map, const capture::WalkAxes& axes) {
-  const capture::FrameSpan span = capture::visible_frames(markers, map.all_markers());
-  if (span.frame_count == 0) throw gait::InputError(markers.source, "the IK points (" + map.name + ") are never all seen together");
-  capture::MarkerSet points = markers.slice(span.first_frame, span.frame_count);
-  capture::fill_gaps(points, capture::GapPolicy{}, map.all_markers());
-  capture::Point3_m up{0.0, 0.0, 0.0};
-  up[axes.vertical_axis] = axes.vertical_sign;
+// The whole capture path (joint centres, marker IK onto the robot, eq. 18) as `gaitc compile` takes it:
+// residuals per target point and the range of each leg joint.
+void print_ik(const capture::MarkerSet& markers) {
   const gait::dynamics::Model robot = gait::dynamics::buildModelFromUrdf(default_urdf_path());
-  const capture::MarkerIkResult ik = capture::solve_marker_ik(robot, points, map, up);
-  std::printf("\nik       %s onto %s, t = %.3f .. %.3f s (eq. 18, robot segments %.1f/%.1f/%.1f mm)\n", map.name.c_str(),
-              default_urdf_path().c_str(), points.time_s.front(), points.time_s.back(), 1e3 * ik.robot_segment_m[0],
+  const capture::CaptureWalk walk = capture::solve_capture_walk(robot, markers);
+  const capture::MarkerIkResult& ik = walk.ik;
+  std::printf("\nik       %s onto %s, t = %.3f .. %.3f s (eq. 18, robot segments %.1f/%.1f/%.1f mm)\n", walk.ik_map->name.c_str(),
+              default_urdf_path().c_str(), walk.points.time_s.front(), walk.points.time_s.back(), 1e3 * ik.robot_segment_m[0],
               1e3 * ik.robot_segment_m[1], 1e3 * ik.robot_segment_m[2]);
+  std::printf("         joint centres %s\n", walk.joint_centres.c_str());
+  std::printf("         stride %.3f s (mean of %zu heel-strike intervals), phase 0 at the right heel strike t = %.3f s\n",
+              walk.stride_s, walk.strides_seen, walk.right_heel_strike_s);
   std::printf("         foot toe-out taken out: right %.1f deg, left %.1f deg\n", gait::deg_from_rad(ik.foot_yaw_removed_rad[0]),
               gait::deg_from_rad(ik.foot_yaw_removed_rad[1]));
   std::printf("%-24s %10s %10s %10s\n", "residual", "rms mm", "max mm", "at t s");
@@ -123,24 +112,24 @@ void print_gait(const capture::MarkerSet& markers, const capture::GaitMarkerLayo
   std::printf("treadmill %s: stance heels %.2f m/s, pelvis %.2f m/s along forward\n", treadmill.on_treadmill ? "yes" : "no",
               treadmill.stance_heel_speed_m_s, treadmill.pelvis_speed_m_s);
   if (treadmill.on_treadmill) std::printf("         belt %.2f m/s: compensating makes the stance heels still\n", -treadmill.stance_heel_speed_m_s);
-  if (const capture::IkMarkerMap* map = capture::find_ik_map(markers)) print_ik(markers, *map, events.axes);
-  else std::printf("\nik       none: no joint-centre markers known to the IK (walking5 HJC/KJC/AJC, CMU BVH joints)\n");
+  try {
+    print_ik(markers);
+  } catch (const gait::InputError& error) {
+    std::printf("\nik       none: %s\n", error.problem().c_str());
+  }
 }
 
 }  // namespace
 
-bool is_capture_file(const std::string& path) {
-  const std::string extension = extension_of(path);
-  return extension == ".trc" || extension == ".c3d" || extension == ".bvh";
-}
+bool is_capture_file(const std::string& path) { return capture::capture_format_of(path).has_value(); }
 
 void print_capture_summary(const std::string& path, double bvh_metres_per_unit) {
-  const std::string extension = extension_of(path);
+  const auto format = capture::capture_format_of(path);
   capture::MarkerSet markers;
-  if (extension == ".trc") {
+  if (format == capture::CaptureFormat::kTrc) {
     markers = capture::read_trc(path);
     print_markers(markers, "marker file (.trc)");
-  } else if (extension == ".c3d") {
+  } else if (format == capture::CaptureFormat::kC3d) {
     const capture::C3dFile file = capture::read_c3d(path);
     markers = file.markers;
     print_markers(markers, file.float_format ? "C3D, float frames" : "C3D, integer frames");

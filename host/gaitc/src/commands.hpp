@@ -10,6 +10,7 @@
 #include "gait/common/progress.hpp"
 #include "gait/motion/gait_cycle.hpp"
 #include "gait/motion/motion.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gaitc {
 
@@ -31,12 +32,18 @@ int run_dynamics(const std::vector<std::string>& args);
 std::string default_urdf_path();
 std::string default_servo_map_path();
 
-/// A motion as `--motion` names it: the built-in walk, or an OpenSim .mot recording and the stride
-/// extracted from it.
+/// A motion as `--motion` names it: the built-in walk, an OpenSim .mot recording, or a capture file
+/// (.trc, .c3d, .bvh) solved onto the robot by marker IK, and the stride extracted from it.
 struct MotionInput {
   gait::motion::GaitCycle cycle;
-  std::optional<gait::motion::Motion> recording;  ///< set for a .mot file
+  /// The human leg coordinates the stride was fitted to: the .mot's columns, or for a capture file the
+  /// marker IK's robot angles mapped back to them. Unset for the built-in walk.
+  std::optional<gait::motion::Motion> recording;
+  std::vector<std::string> notes;  ///< for a capture file: how its points became joint angles, for people
 };
-MotionInput load_motion(const std::string& motion_spec, const gait::ProgressFn& progress);
+/// `urdf_path` and `robot` are the robot a capture file's markers are solved onto (eq. 18);
+/// `bvh_metres_per_unit` scales a BVH skeleton.
+MotionInput load_motion(const std::string& motion_spec, const gait::robot::Robot& robot, const std::string& urdf_path,
+                        double bvh_metres_per_unit, const gait::ProgressFn& progress);
 
 }  // namespace gaitc

@@ -2,12 +2,17 @@
 // spline) -> keyframes -> table file.
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <optional>
+#include <system_error>
 
 #include "arguments.hpp"
 #include "commands.hpp"
 #include "console.hpp"
+#include "filter_report.hpp"
 #include "gait/common/angles.hpp"
 #include "gait/common/error.hpp"
 #include "gait/common/file_io.hpp"
@@ -40,8 +45,12 @@ const char* const kHelp =
     "servo torque, friction and ZMP limits, checked at 1 kHz on the table as played) and writes one stride\n"
     "as a looping gait table. If no gait passes the check, it says why, writes no table and exits 4.\n"
     "\n"
-    "  --motion FILE|builtin  an OpenSim .mot walk (stride period and phase are found in it), or the\n"
-    "                         built-in OpenSim example walk\n"
+    "  --motion FILE|builtin  a walk: an OpenSim .mot (joint angles; stride period and phase are found\n"
+    "                         in them), a marker or skeleton capture (.trc, .c3d, .bvh: joint centres,\n"
+    "                         estimated from skin-marker clusters if the file has none, then marker IK\n"
+    "                         onto the robot, eq. 18; the stride from the heel strikes), or the built-in\n"
+    "                         OpenSim example walk\n"
+    "  --bvh-unit-m M         metres per BVH length unit (default 1; CMU conversions: 0.056444)\n"
     "  -o, --output TABLE     the table to write; a failed run leaves no file\n"
     "  --robot URDF           robot model (default: the project's bioloid_typea.urdf)\n"
     "  --servo-map CSV        servo map (default: the project's servo_map.csv)\n"
@@ -51,10 +60,19 @@ const char* const kHelp =
     "  --torque-max-nm G      servo torque limit (default 1.5, the AX-12A stall torque)\n"
     "  --mu M                 friction coefficient (default 0.5)\n"
     "  --zmp-margin-mm D      distance the ZMP keeps from the sole's edge (default 5)\n"
-    "  --report DIR           write DIR/report.json (deviation, torques, ZMP, friction, raw vs filtered)\n"
-    "                         and DIR/series.csv (tools/plot_filter_report.py draws them)\n"
+    "  --report DIR           the filter report's directory (default: TABLE with its extension replaced\n"
+    "                         by .report, beside it: walk.gtbl -> walk.report/; DIR is created, its\n"
+    "                         parent must exist). It holds report.json (deviation, torques, ZMP, friction,\n"
+    "                         raw vs filtered), series.csv (the 1 kHz check), the plots joints.png,\n"
+    "                         torques.png, zmp.png, friction.png and index.html. The plots come from\n"
+    "                         tools/plot_filter_report.py run with the project's .venv Python (override:\n"
+    "                         GAITC_PYTHON, GAITC_PLOT_SCRIPT); without matplotlib they are skipped with\n"
+    "                         a note. An infeasible run writes its report too (no table): it shows what\n"
+    "                         fails. A failed run for any other reason writes nothing.\n"
+    "  --no-report            write no report (an existing report directory is left as it was)\n"
     "  --progress             show the filter's progress on stderr (default: only on a terminal)\n"
-    "  --kinematic            skip the filter: the plain retarget, with the two timing and key options:\n"
+    "  --kinematic            skip the filter, and so the report: the plain retarget, with the two timing\n"
+    "                         and key options:\n"
     "  --stride-s S           robot stride in seconds\n"
     "  --time-scale K         robot stride = K x human stride\n"
     "                         default: the human stride slowed until no joint needs more than half\n"
@@ -76,6 +94,8 @@ const std::vector<OptionSpec> kOptions = {
     {"--step-s", "", true},     {"--knots", "", true},        {"--collocation", "", true},
     {"--torque-max-nm", "", true}, {"--mu", "", true},        {"--zmp-margin-mm", "", true},
     {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
+    {"--no-report", "", false},
+    {"--bvh-unit-m", "", true},
 };
 
 // Limits of the filter options: enough control points for one cubic, collocation within reason.
@@ -103,8 +123,44 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
   return options;
 }
 
+// Where a filtered compile writes its report: --report DIR, none with --no-report, else beside the table.
+// A --kinematic compile runs no filter and has no report.
+std::optional<std::filesystem::path> report_directory(const Arguments& arguments, const std::string& output_path,
+                                                      bool kinematic) {
+  arguments.exclusive("--report", "--no-report");
+  const std::optional<std::string> explicit_dir = arguments.value("--report");
+  if (kinematic && explicit_dir)
+    throw gait::OptionError("--report", "a --kinematic compile runs no filter, so there is no filter report");
+  if (kinematic || arguments.flag("--no-report")) return std::nullopt;
+  const std::filesystem::path dir = explicit_dir ? std::filesystem::path(*explicit_dir) : default_report_dir(output_path);
+  // A file in the report's place is found now, not after the seconds the filter takes.
+  std::error_code ignored;
+  if (std::filesystem::exists(dir, ignored) && !std::filesystem::is_directory(dir, ignored))
+    throw gait::InputError(dir.string(), "cannot create the report directory: a file of that name exists "
+                                         "(remove it, or choose another with --report DIR)");
+  return dir;
+}
+
+// The table's folder must exist: found now rather than after the seconds the filter takes, and before the
+// report directory beside the table is made. The message is write_file_atomic's.
+void check_output_directory(const std::string& output_path) {
+  const std::filesystem::path parent = std::filesystem::path(output_path).parent_path();
+  std::error_code ignored;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ignored))
+    throw gait::InputError(output_path, std::string("cannot write: ") + std::strerror(ENOENT));
+}
+
+// A report directory from an earlier compile beside a table that has none would be read as this table's.
+void warn_of_stale_report(const std::string& output_path, const char* why) {
+  const std::filesystem::path dir = default_report_dir(output_path);
+  std::error_code ignored;
+  if (std::filesystem::exists(dir / "report.json", ignored))
+    print_warnings({dir.string() + " is from an earlier compile and was left as it was (" + why + ")"});
+}
+
 void print_filter_summary(const std::string& output_path, const MotionInput& motion,
-                          const gait::filter::FilterResult& result, const gait::robot::ServoMap& servos) {
+                          const gait::filter::FilterResult& result, const gait::robot::ServoMap& servos,
+                          const std::optional<std::filesystem::path>& report_dir, bool plotted) {
   const gait::table::Table table(result.table, output_path);
   const gait::filter::DenseCheck& c = result.check;
   const gait::filter::DenseCheck& raw = result.raw_check;
@@ -131,6 +187,13 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
               c.max_friction_ratio, raw.max_friction_ratio, c.min_normal_force_n, raw.min_normal_force_n);
   std::printf("table    %u keys, tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().key_count,
               table.view().tick_us, result.table.size(), table.name().c_str(), table.crc32());
+  if (!report_dir) {
+    std::printf("report   none (--no-report)\n");
+  } else if (plotted) {
+    std::printf("report   %s (report.json, series.csv, 4 plots)\n", (*report_dir / "index.html").c_str());
+  } else {
+    std::printf("report   %s (report.json, series.csv; plots skipped)\n", report_dir->c_str());
+  }
   std::printf("\n%-24s %3s %8s %8s %9s %9s\n", "joint", "id", "min deg", "max deg", "rms dev", "torque");
   const std::vector<gait::table::PlayedRange> ranges = table.played_ranges();
   for (std::size_t j = 0; j < servos.channels.size(); ++j) {
@@ -237,6 +300,8 @@ int run_compile(const std::vector<std::string>& args) {
   const std::string motion_spec = arguments.required("--motion");
   const std::string output_path = arguments.required("--output");
   const bool kinematic = arguments.flag("--kinematic");
+  const std::optional<std::filesystem::path> report_dir = report_directory(arguments, output_path, kinematic);
+  check_output_directory(output_path);
   const gait::table::TableOptions layout = table_options(arguments, motion_spec);
   const gait::filter::FilterOptions filtering = kinematic ? gait::filter::FilterOptions() : filter_options(arguments, layout);
   const gait::retarget::RetargetOptions timing = retarget_options(arguments);
@@ -244,7 +309,10 @@ int run_compile(const std::vector<std::string>& args) {
   const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
   const gait::robot::Robot robot =
       gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
-  const MotionInput motion = load_motion(motion_spec, terminal_progress());
+  const MotionInput motion = load_motion(motion_spec, robot, urdf_path, arguments.positive_number("--bvh-unit-m").value_or(1.0),
+                                         terminal_progress());
+  if (!arguments.flag("--quiet"))
+    for (const std::string& note : motion.notes) std::fprintf(stderr, "gaitc: %s\n", note.c_str());
   const gait::retarget::RobotTrajectory trajectory = gait::retarget::retarget(motion.cycle.sample(), robot, timing);
   if (!kinematic) {
     print_warnings(trajectory.warnings);  // the reference's clamped or too fast joints
@@ -254,20 +322,25 @@ int run_compile(const std::vector<std::string>& args) {
         biped, robot.servos, trajectory, filtering, [show_progress](const std::string& line) {
           if (show_progress) std::fprintf(stderr, "gaitc: %s\n", line.c_str());
         });
-    if (const auto report_dir = arguments.value("--report")) {
-      std::filesystem::create_directories(*report_dir);
-      gait::write_file_atomic((std::filesystem::path(*report_dir) / "report.json").string(),
-                              gait::filter::reportJson(result, filtering));
-      gait::write_file_atomic((std::filesystem::path(*report_dir) / "series.csv").string(), gait::filter::seriesCsv(result));
+    // The report comes before the table: a report that cannot be written fails the compile, and a failed
+    // compile leaves no table. An infeasible run still writes its report, which shows what fails.
+    bool plotted = false;
+    if (report_dir) {
+      plotted = write_filter_report(*report_dir, result, filtering, PlotTool::configured(), !arguments.flag("--quiet"));
+    } else {
+      warn_of_stale_report(output_path, "--no-report");
     }
     if (!result.passed) {
       std::fprintf(stderr, "gaitc: no feasible gait for %s: %s\n", motion_spec.c_str(), result.failure.c_str());
+      if (report_dir)
+        std::fprintf(stderr, "gaitc: no table written; the report of the failed run is in %s\n", report_dir->c_str());
       return kExitInfeasible;
     }
     gait::write_file_atomic(output_path, result.table.data(), result.table.size());
-    if (!arguments.flag("--quiet")) print_filter_summary(output_path, motion, result, robot.servos);
+    if (!arguments.flag("--quiet")) print_filter_summary(output_path, motion, result, robot.servos, report_dir, plotted);
     return kExitOk;
   }
+  warn_of_stale_report(output_path, "a --kinematic table has no filter report");
   const gait::table::CompiledTable compiled = gait::table::compile_table(trajectory, robot.servos, layout);
   gait::write_file_atomic(output_path, compiled.image.data(), compiled.image.size());
 

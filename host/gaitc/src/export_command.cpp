@@ -1,4 +1,5 @@
-// gaitc export: the trajectory exactly as the firmware interpolates it, as CSV.
+// gaitc export: the trajectory exactly as the firmware interpolates it, and the support the filter
+// planned (gait/table/support.hpp), as CSV.
 
 #include <cstdio>
 #include <iostream>
@@ -9,6 +10,8 @@
 #include "console.hpp"
 #include "gait/common/error.hpp"
 #include "gait/common/file_io.hpp"
+#include "gait/dynamics/contact.hpp"
+#include "gait/filter/stride_support.hpp"
 #include "gait/robot/robot.hpp"
 #include "gait/table/export.hpp"
 #include "gait/table/table.hpp"
@@ -23,10 +26,21 @@ const char* const kHelp =
     "usage: gaitc export TABLE [--format csv] [--rate HZ] [-o FILE] [--robot URDF] [--servo-map CSV]\n"
     "\n"
     "Samples a gait table with the firmware's own interpolator and writes it as CSV: a column t_s, then\n"
-    "for every joint in table order <joint>_rad and <joint>_units. Samples are at round(i * 1e6 / HZ)\n"
-    "microseconds up to and including the table's duration. <joint>_units is the interpolator's Q4\n"
-    "position / 16, exact to 4 decimals (the servo is sent it rounded half up); <joint>_rad is its\n"
-    "angle through the servo map.\n"
+    "for every joint in table order <joint>_rad and <joint>_units, then support. Samples are at\n"
+    "round(i * 1e6 / HZ) microseconds up to and including the table's duration. <joint>_units is the\n"
+    "interpolator's Q4 position / 16, exact to 4 decimals (the servo is sent it rounded half up);\n"
+    "<joint>_rad is its angle through the servo map.\n"
+    "\n"
+    "support is the stance foot the dynamics filter planned: right or left, or none for a table that\n"
+    "is no filter stride. The table format has no field for it; it is derived from the table by the\n"
+    "filter's step model (shared/TABLE_FORMAT.md): the filter writes one right-stance step and then its\n"
+    "mirror image, so a looping table with an odd key count, its middle key at half the duration D,\n"
+    "each key of the second half the mirror of the key D/2 earlier (each r_ joint at its l_ partner's\n"
+    "angle, within 1/16 unit), both soles flat on the ground at t = 0 and D/2 and the trailing sole\n"
+    "moved by the second key, is a filter stride: support(t) = right if (t mod D) < D/2, else left (so\n"
+    "t = D, the seam, is right). A --kinematic table (the human stride, which starts at a heel strike)\n"
+    "has no planned support: none on every row. The filter plans no double-support phase yet, so\n"
+    "double does not occur. The stderr line after -o says which case applies.\n"
     "\n"
     "  --format csv       the output format (csv is the only one)\n"
     "  --rate HZ          samples per second, up to 1000000 (default: the table's control tick rate)\n"
@@ -53,22 +67,28 @@ int run_export(const std::vector<std::string>& args) {
   const std::optional<double> requested_rate_hz = arguments.positive_number("--rate");
 
   const gait::table::Table table = gait::table::Table::read(table_path);
-  const gait::robot::Robot robot = gait::robot::load_robot(arguments.value("--robot").value_or(default_urdf_path()),
-                                                           arguments.value("--servo-map").value_or(default_servo_map_path()));
+  const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
+  const gait::robot::Robot robot =
+      gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
   const double rate_hz = requested_rate_hz.value_or(kMicrosPerSecond / table.view().tick_us);
+  // The support the filter planned, derived from the table (its format has no field for it).
+  const gait::filter::StrideSupport support(table.image(), robot.servos, gait::dynamics::loadBioloid(urdf_path));
+  const gait::table::SupportFn support_at = [&support](std::uint32_t t_us) { return support.at(t_us); };
 
   const std::optional<std::string> output_path = arguments.value("--output");
   if (!output_path) {
-    gait::table::write_trajectory_csv(table, robot.servos, rate_hz, std::cout, terminal_progress());
+    gait::table::write_trajectory_csv(table, robot.servos, rate_hz, std::cout, terminal_progress(), support_at);
     std::cout.flush();
     if (!std::cout) throw gait::InputError("<stdout>", "cannot write");
     return kExitOk;
   }
   std::ostringstream csv;
-  gait::table::write_trajectory_csv(table, robot.servos, rate_hz, csv, terminal_progress());
+  gait::table::write_trajectory_csv(table, robot.servos, rate_hz, csv, terminal_progress(), support_at);
   gait::write_file_atomic(*output_path, csv.str());
-  std::fprintf(stderr, "gaitc: wrote %s: %zu samples at %g Hz of %u joints\n", output_path->c_str(),
-               gait::table::export_row_count(table, rate_hz), rate_hz, table.view().joint_count);
+  std::fprintf(stderr, "gaitc: wrote %s: %zu samples at %g Hz of %u joints, support %s\n", output_path->c_str(),
+               gait::table::export_row_count(table, rate_hz), rate_hz, table.view().joint_count,
+               support.planned() ? "right then left (a filter stride)"
+                                 : ("none: not a filter stride, " + support.why_unplanned()).c_str());
   return kExitOk;
 }
 

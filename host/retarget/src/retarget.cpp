@@ -142,6 +142,22 @@ Timing choose_timing(const RetargetOptions& options, double human_period_s, cons
 
 }  // namespace
 
+motion::Motion human_leg_coordinates(const motion::Motion& robot_legs, const robot::Robot& robot) {
+  motion::Motion human;
+  human.source = robot_legs.source;
+  human.time_s = robot_legs.time_s;
+  human.period_s = robot_legs.period_s;
+  for (const auto& [joint, mapping] : leg_mappings(robot)) {
+    // sign is +1 or -1, so the robot angle sign * human maps back with the same sign.
+    human.column_names.push_back(mapping.column);
+    human.column_units.push_back(motion::CoordinateUnit::kRadian);
+    std::vector<double> column = robot_legs.column(joint, "as a robot leg joint");
+    for (double& value_rad : column) value_rad *= mapping.sign;
+    human.columns.push_back(std::move(column));
+  }
+  return human;
+}
+
 RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot, const RetargetOptions& options) {
   if (!(stride.period_s > 0.0)) throw std::invalid_argument("retarget: the motion must be one period of a cycle");
   if (options.stride_s && options.time_scale) throw std::invalid_argument("retarget: both stride_s and time_scale set");

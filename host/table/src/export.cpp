@@ -44,7 +44,7 @@ std::size_t export_row_count(const Table& table, double rate_hz) {
 }
 
 void write_trajectory_csv(const Table& table, const robot::ServoMap& servos, double rate_hz, std::ostream& out,
-                          const ProgressFn& progress) {
+                          const ProgressFn& progress, const SupportFn& support) {
   const gt_table_t& view = table.view();
   std::vector<const robot::ServoChannel*> channels;
   for (std::uint8_t j = 0; j < view.joint_count; ++j) {
@@ -58,6 +58,7 @@ void write_trajectory_csv(const Table& table, const robot::ServoMap& servos, dou
 
   std::string line = "t_s";
   for (const robot::ServoChannel* channel : channels) line += "," + channel->joint + "_rad," + channel->joint + "_units";
+  if (support) line += ",support";
   out << line << '\n';
   for (std::size_t row = 0; row < rows; ++row) {
     const std::uint32_t t_us = sample_time_us(row, rate_hz);
@@ -70,6 +71,10 @@ void write_trajectory_csv(const Table& table, const robot::ServoMap& servos, dou
       append_number(line, "%.9f", channels[j]->rad_from_units(units));
       line += ',';
       append_number(line, "%.4f", units);
+    }
+    if (support) {
+      line += ',';
+      line += support(t_us);
     }
     out << line << '\n';
     if (row % kProgressRows == 0 || row + 1 == rows) report(progress, "export", row + 1, rows);

@@ -129,6 +129,12 @@ typedef struct {
 
 void dxl_parser_reset(dxl_parser_t *parser);
 dxl_parse_result_t dxl_parser_feed(dxl_parser_t *parser, uint8_t byte, dxl_packet_t *packet);
+/* Feeds bytes[0..length) as dxl_parser_feed would one at a time, up to and including the first byte
+ * that gives a result other than DXL_PARSE_PENDING. Returns the number of bytes used and sets *result to
+ * that byte's result (DXL_PARSE_PENDING if all were used without one). Cheaper per byte: no call per
+ * byte, and a packet's parameters are taken in one run. */
+size_t dxl_parser_feed_bytes(dxl_parser_t *parser, const uint8_t *bytes, size_t length, dxl_packet_t *packet,
+                             dxl_parse_result_t *result);
 
 static inline uint8_t dxl_lo(uint16_t v) { return (uint8_t)(v & 0xFFu); }
 static inline uint8_t dxl_hi(uint16_t v) { return (uint8_t)(v >> 8); }

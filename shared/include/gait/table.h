@@ -128,26 +128,46 @@ void gt_image_set_key(uint8_t *image, uint16_t key, uint32_t time_us, const int1
 /* Computes and stores the CRC-32; call after the last key is written. */
 void gt_image_seal(uint8_t *image);
 
-/* Interpolator state: the segment being played and its Hermite coefficients per joint (Q4 units).
- * Scratch data owned by the caller; sampling never allocates. */
+/* The Hermite coefficients of one segment per joint (Q4 units): p(s) = p0 + s (c1 + s (c2 + s c3)). */
 typedef struct {
-  uint16_t segment;          /* key index at the start of the cached segment */
-  bool valid;
+  uint16_t key;            /* key index at the start of the segment */
   uint32_t start_us;
   uint32_t length_us;
-  uint32_t inv_length_q32;   /* 2^32 / length_us, so the phase needs a multiply, not a divide */
+  uint32_t inv_length_q32; /* 2^32 / length_us, so the phase needs a multiply, not a divide */
   int32_t p0[GT_MAX_JOINTS];
   int32_t c1[GT_MAX_JOINTS];
   int32_t c2[GT_MAX_JOINTS];
   int32_t c3[GT_MAX_JOINTS];
+} gt_segment_t;
+
+/* Interpolator state: the segment being played, and the one after it as far as gt_interp_prepare got.
+ * Scratch data owned by the caller; sampling never allocates. */
+typedef struct {
+  gt_segment_t segment[2];
+  uint8_t current;         /* segment[current] is the cached segment, once valid */
+  bool valid;
+  uint8_t next_joints;     /* joints of segment[1 - current] prepared (its timing comes with the first) */
+  bool next_exists;        /* the cached segment has a successor (the next one, or the first on a loop) */
 } gt_interp_t;
 
 void gt_interp_init(gt_interp_t *interp);
 /* Positions of every joint at time t_us from the table start, Q4 servo units. A looping table wraps
  * t_us modulo its duration; otherwise t_us is clamped to [0, duration_us]. */
 void gt_interp_sample(gt_interp_t *interp, const gt_table_t *table, uint32_t t_us, int32_t *pos_q);
-/* Rounds a Q4 position to the nearest Goal Position value, clamped to 0..1023. */
-uint16_t gt_goal_position(int32_t pos_q);
+/* Optional: computes the coefficients of up to max_joints more joints of the segment after the cached
+ * one, so that the sample entering it finds them ready instead of computing all joints at once. A
+ * real-time caller (the firmware tick) calls it after each sample to spread a segment's set-up over
+ * the ticks before it. The positions are the same with or without it; a sample that enters any other
+ * segment, or this one before it is complete, computes the segment itself as before. */
+void gt_interp_prepare(gt_interp_t *interp, const gt_table_t *table, uint8_t max_joints);
+/* Rounds a Q4 position to the nearest Goal Position value, clamped to 0..1023. Inline: the firmware
+ * runs it for every joint on every tick. */
+static inline uint16_t gt_goal_position(int32_t pos_q) {
+  int32_t rounded = (pos_q + GT_POS_ONE / 2) >> GT_POS_FRAC_BITS;
+  /* One unsigned test for the usual case: a negative value wraps to above the maximum. */
+  if ((uint32_t)rounded <= (uint32_t)GT_SERVO_POSITION_MAX) return (uint16_t)rounded;
+  return rounded < 0 ? 0 : (uint16_t)GT_SERVO_POSITION_MAX;
+}
 
 #ifdef __cplusplus
 }

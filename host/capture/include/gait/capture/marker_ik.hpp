@@ -15,8 +15,12 @@
 /// outwards by some 20° (toe-out, and the toe marker sits off the foot axis); the robot's feet should point
 /// forward, so each foot vector is turned about the vertical by its median yaw over the recording (the
 /// single-point foot cannot tell yaw from roll, and an uncorrected toe-out drives the hip twist or ankle
-/// roll onto a limit). f_i(q) are the robot's knee, ankle and a toe
-/// point on its sole (forward kinematics of host/dynamics); its hips do not move with the leg joints.
+/// roll onto a limit). In the same way each foot vector is pitched so that a foot flat on the ground
+/// points down as steeply as the robot's (the human ankle sits higher over its toe marker than the
+/// robot's over its toe point), and the thigh and shank are turned by the robot's own bend at q = 0 (its
+/// knee axis lies behind its hip–ankle line), so that a straight human leg reads as a straight robot leg.
+/// f_i(q) are the robot's knee, ankle and a toe point on its sole (forward kinematics of host/dynamics);
+/// its hips do not move with the leg joints.
 
 #include <array>
 #include <cstddef>
@@ -58,6 +62,12 @@ struct MarkerIkOptions {
   /// Turn each human foot vector by its median yaw (see the file comment). Off only to test the solver
   /// on markers that already point the robot's way.
   bool remove_foot_yaw = true;
+  /// Pitch each human foot vector so that, where the foot is flat on the ground, it points down as
+  /// steeply as the robot's ankle-to-toe-point vector (see marker_ik.cpp). Off only to test the solver.
+  bool match_flat_foot_pitch = true;
+  /// Turn the human thigh and shank by the robot leg's bend at q = 0, so that straight maps to straight
+  /// (see the file comment). Off only to test the solver on markers made by the robot's own kinematics.
+  bool match_straight_leg = true;
   std::size_t max_iterations = 100;
   /// Stop when a step moves every joint less than this.
   double step_tolerance_rad = 1e-9;
@@ -92,6 +102,7 @@ struct MarkerIkResult {
   std::vector<std::size_t> frames_at_limit;  ///< per joint: frames whose solution sits on a joint limit
   std::array<double, 3> robot_segment_m{};   ///< thigh, shank, ankle-to-toe-point lengths used for scaling
   std::array<double, 2> foot_yaw_removed_rad{};  ///< median outward yaw of the human foot vectors, right, left
+  std::array<double, 2> foot_pitch_added_rad{};  ///< downward pitch added to the human foot vectors, right, left
   std::size_t total_iterations = 0;
 
   /// The joint trajectories as a Motion (columns named after the URDF joints, radians).

@@ -42,6 +42,18 @@ struct MarkerSet {
   MarkerSet slice(std::size_t first_frame, std::size_t frame_count) const;
 };
 
+/// The first of `sets` (marker layouts, IK maps: anything with all_markers()) whose every marker
+/// `markers` has, or nullptr.
+template <typename MarkerNames>
+const MarkerNames* first_complete(const std::vector<MarkerNames>& sets, const MarkerSet& markers) {
+  for (const MarkerNames& set : sets) {
+    bool complete = true;
+    for (const std::string& name : set.all_markers()) complete = complete && markers.find_marker(name).has_value();
+    if (complete) return &set;
+  }
+  return nullptr;
+}
+
 /// Checks the invariants every reader promises (sizes agree, names unique and non-empty, times finite and
 /// strictly increasing, rate positive); throws InputError(source, ...) naming the first violation.
 void validate(const MarkerSet& markers);

@@ -6,6 +6,10 @@
 // Single support on foot s (eqs 6-11): J_s a + Jdot_s v = 0 gives the base acceleration (eq 9),
 //   a_u = -J_su^-1 (J_sb qdd_b + Jdot_s v); the base rows of eq (5) give the wrench, F_s = J_su^-T (A a + H)_u,
 //   and the joint rows the torques, tau = (A a + H)_b - J_sb^T F_s, which equals eq (11), M^T (A a + H).
+//   Computed without forming J_s: a foot that neither moves nor accelerates is a fixed base, so one
+//   Newton-Euler pass on the tree re-rooted at the stance foot gives all of it at once. Its forward pass
+//   carries the (zero) foot motion up the stance leg to the torso, which is eq (9) solved joint by joint;
+//   the force its backward pass leaves at the root is F_s, and the joint torques are those of eq (11).
 // Double support: 12 constraints. The base pose follows the right sole; the base velocity and acceleration are
 //   the least-squares solution of both feet's constraints, and a state whose left foot is off the ground or
 //   moving is rejected. The wrench split is the one that minimises |tau|^2 subject to the base rows of
@@ -95,13 +99,17 @@ template <typename Scalar> struct ContactDataTpl {
         a(VectorX<Scalar>::Zero(model.nv)),
         J_right(Matrix6X<Scalar>::Zero(6, model.nv)),
         J_left(Matrix6X<Scalar>::Zero(6, model.nv)),
-        H(MatrixX<Scalar>::Zero(model.nv - 6, 12)) {
+        H(MatrixX<Scalar>::Zero(model.nv - 6, 12)),
+        on_stance_path(model.bodies.size(), 0) {
     solution.tau_nm = VectorX<Scalar>::Zero(model.nv - 6);
+    stance_path.reserve(model.bodies.size());  // filled per call without allocating
   }
-  DataTpl<Scalar> data;
-  VectorX<Scalar> q, v, a;
-  Matrix6X<Scalar> J_right, J_left;
+  DataTpl<Scalar> data;  ///< after a call: oMi (world), liMi, v and a (body frames, gravity included in a)
+  VectorX<Scalar> q, v, a;  ///< the full state of the last call: base pose and motion, then the joints
+  Matrix6X<Scalar> J_right, J_left;  ///< sole Jacobians, double support
   MatrixX<Scalar> H;  ///< [J_rb^T J_lb^T], double support
+  std::vector<int> stance_path;       ///< single support: bodies from the stance foot up to the torso
+  std::vector<char> on_stance_path;   ///< per body: 1 if it is on stance_path
   ContactSolutionTpl<Scalar> solution;
 };
 
@@ -169,6 +177,123 @@ template <typename Scalar> void reportZmp(ContactSolutionTpl<Scalar>& s) {
                                              : Vector3<Scalar>(nan, nan, nan);
 }
 
+/// Single support: Newton-Euler on the tree re-rooted at the stance foot, which is a fixed base (it neither
+/// moves nor accelerates). Path bodies (stance foot up to the torso) run against their joints: body p is
+/// reached from its original child c across c's joint, v_p = pXc (v_c - S_c qd_c),
+/// a_p = pXc (a_c - S_c qdd_c - v_c x S_c qd_c); every other body runs as in rnea. The backward pass leaves
+/// at the root the wrench the ground exerts on the foot, and a path joint's torque is what c exerts on p's
+/// side, negated. Writes cd.data (oMi, liMi, v, a, f), cd.q, cd.v, cd.a, and s.base_pose, s.base_velocity,
+/// s.base_acceleration, s.tau_nm; returns the stance wrench at the sole origin in world axes.
+template <typename Scalar>
+Vector6<Scalar> singleSupportNewtonEuler(const BipedTpl<Scalar>& biped, ContactDataTpl<Scalar>& cd, int stance_frame,
+                                         const SE3Tpl<Scalar>& stance_sole_in_world, const VectorX<Scalar>& q_b,
+                                         const VectorX<Scalar>& qd_b, const VectorX<Scalar>& qdd_b) {
+  const ModelTpl<Scalar>& model = biped.model;
+  DataTpl<Scalar>& data = cd.data;
+  ContactSolutionTpl<Scalar>& s = cd.solution;
+  const int n = static_cast<int>(model.bodies.size());
+  const FrameTpl<Scalar>& sole = model.frames[stance_frame];
+  // Joint q_b[k] moves bodies[k + 1]; a revolute body's first q and v indices are 7 + k and 6 + k.
+  const auto joint_of = [](const BodyTpl<Scalar>& body) { return body.idx_v - 6; };
+
+  cd.stance_path.clear();
+  for (int i = sole.body; i >= 0; i = model.bodies[i].parent) {
+    cd.stance_path.push_back(i);
+    cd.on_stance_path[i] = 1;
+  }
+  for (int i = 1; i < n; ++i) data.liMi[i] = jointLocalPlacement(model.bodies[i], q_b[joint_of(model.bodies[i])]);
+
+  // Root: the stance foot, placed so that its sole is where the caller put it; gravity enters as an upward
+  // acceleration of the ground.
+  const int root = sole.body;
+  data.oMi[root] = stance_sole_in_world * sole.placement.inverse();
+  data.v[root].setZero();
+  data.a[root].template head<3>().noalias() = -(data.oMi[root].rotation.transpose() * model.gravity_m_s2);
+  data.a[root].template tail<3>().setZero();
+  data.f[root] = model.bodies[root].inertia * data.a[root];  // no velocity product: the foot is still
+  const auto body_force = [&](int i) {
+    const InertiaTpl<Scalar>& inertia = model.bodies[i].inertia;
+    data.f[i] = inertia * data.a[i] + forceCross(data.v[i], Vector6<Scalar>(inertia * data.v[i]));
+  };
+  // Up the stance leg, against each joint.
+  for (std::size_t k = 1; k < cd.stance_path.size(); ++k) {
+    const int c = cd.stance_path[k - 1], p = cd.stance_path[k];
+    const BodyTpl<Scalar>& joint = model.bodies[c];
+    const int j = joint_of(joint);
+    Vector6<Scalar> joint_velocity;
+    joint_velocity.template head<3>().setZero();
+    joint_velocity.template tail<3>() = joint.axis * qd_b[j];
+    Vector6<Scalar> joint_acceleration = motionCross(data.v[c], joint_velocity);
+    joint_acceleration.template tail<3>() += joint.axis * qdd_b[j];
+    withRotationKind(joint.rotation_kind, [&](auto kind) {
+      constexpr RotationKind K = decltype(kind)::value;
+      data.v[p] = data.liMi[c].template actMotion<K>(Vector6<Scalar>(data.v[c] - joint_velocity));
+      data.a[p] = data.liMi[c].template actMotion<K>(Vector6<Scalar>(data.a[c] - joint_acceleration));
+      data.oMi[p] = data.oMi[c].template composeInverse<K>(data.liMi[c]);
+    });
+    body_force(p);
+  }
+  // The rest of the tree, parents before children as in rnea.
+  for (int i = 1; i < n; ++i) {
+    if (cd.on_stance_path[i]) continue;
+    const BodyTpl<Scalar>& body = model.bodies[i];
+    const int j = joint_of(body);
+    Vector6<Scalar> joint_velocity;
+    joint_velocity.template head<3>().setZero();
+    joint_velocity.template tail<3>() = body.axis * qd_b[j];
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      constexpr RotationKind K = decltype(kind)::value;
+      data.v[i] = data.liMi[i].template actInvMotion<K>(data.v[body.parent]) + joint_velocity;
+      data.a[i] = data.liMi[i].template actInvMotion<K>(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
+      data.oMi[i] = data.oMi[body.parent].template compose<K>(data.liMi[i]);
+    });
+    data.a[i].template tail<3>() += body.axis * qdd_b[j];
+    body_force(i);
+  }
+  // Backward: the off-path subtrees into their parents, then down the stance leg to the foot.
+  for (int i = n - 1; i > 0; --i) {
+    if (cd.on_stance_path[i]) continue;
+    const BodyTpl<Scalar>& body = model.bodies[i];
+    s.tau_nm[joint_of(body)] = body.axis.dot(data.f[i].template tail<3>());
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      data.f[body.parent] += data.liMi[i].template actForce<decltype(kind)::value>(data.f[i]);
+    });
+  }
+  for (std::size_t k = cd.stance_path.size() - 1; k > 0; --k) {
+    const int c = cd.stance_path[k - 1], p = cd.stance_path[k];
+    const BodyTpl<Scalar>& joint = model.bodies[c];
+    Vector6<Scalar> f_from_c;  // what c exerts on p's side, in c's frame
+    withRotationKind(joint.rotation_kind, [&](auto kind) {
+      f_from_c = data.liMi[c].template actInvForce<decltype(kind)::value>(data.f[p]);
+    });
+    s.tau_nm[joint_of(joint)] = -joint.axis.dot(f_from_c.template tail<3>());
+    data.f[c] += f_from_c;
+  }
+  for (int i : cd.stance_path) cd.on_stance_path[i] = 0;
+
+  // The torso's state: the base of the model's v layout.
+  s.base_pose = data.oMi[0];
+  data.liMi[0] = data.oMi[0];
+  s.base_velocity = data.v[0];
+  s.base_acceleration = data.a[0];
+  s.base_acceleration.template head<3>().noalias() += data.oMi[0].rotation.transpose() * model.gravity_m_s2;
+  const Eigen::Quaternion<Scalar> base_quat(s.base_pose.rotation);
+  cd.q.template head<3>() = s.base_pose.translation;
+  cd.q.template segment<4>(3) << base_quat.x(), base_quat.y(), base_quat.z(), base_quat.w();
+  cd.q.tail(q_b.size()) = q_b;
+  cd.v.template head<6>() = s.base_velocity;
+  cd.v.tail(qd_b.size()) = qd_b;
+  cd.a.template head<6>() = s.base_acceleration;
+  cd.a.tail(qdd_b.size()) = qdd_b;
+
+  // The ground's wrench on the foot, carried from the foot's frame to the sole origin, in world axes.
+  const Vector6<Scalar> wrench_sole = sole.placement.actInvForce(data.f[root]);
+  Vector6<Scalar> wrench_world_axes;
+  wrench_world_axes.template head<3>().noalias() = stance_sole_in_world.rotation * wrench_sole.template head<3>();
+  wrench_world_axes.template tail<3>().noalias() = stance_sole_in_world.rotation * wrench_sole.template tail<3>();
+  return wrench_world_axes;
+}
+
 }  // namespace detail
 
 /// Contact-constrained inverse dynamics.
@@ -198,8 +323,20 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
   const bool right_is_reference = support != Support::kLeft;
   const int stance = right_is_reference ? biped.right_sole : biped.left_sole;
   const int other = right_is_reference ? biped.left_sole : biped.right_sole;
+  FootContactTpl<Scalar>& stance_foot = right_is_reference ? s.right : s.left;
+  FootContactTpl<Scalar>& other_foot = right_is_reference ? s.left : s.right;
 
-  // Base pose: the stance sole's placement relative to the torso, with the sole where the caller put it.
+  if (support != Support::kDouble) {
+    const Vector6<Scalar> wrench_stance =
+        detail::singleSupportNewtonEuler(biped, cd, stance, stance_sole_in_world, q_b, qd_b, qdd_b);
+    detail::reportFoot(stance_foot, wrench_stance, stance_sole_in_world.translation);
+    detail::reportNoContact(other_foot);
+    detail::reportZmp(s);
+    return s;
+  }
+
+  // Double support. Base pose: the right sole's placement relative to the torso, with the sole where the
+  // caller put it.
   cd.q.template head<7>() << Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(1);
   cd.q.tail(nj) = q_b;
   forwardKinematics(model, data, cd.q);
@@ -220,14 +357,7 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
   cd.v.tail(nj) = qd_b;
   cd.a.template head<6>().setZero();
   cd.a.tail(nj) = qdd_b;
-  if (support != Support::kDouble) {
-    // Eq (9) with the first-order constraint: the stance sole neither moves nor accelerates.
-    Vector6<Scalar> rhs;
-    rhs.noalias() = J_stance.rightCols(nj) * qd_b;
-    cd.v.template head<6>() = -stance_lu.solve(rhs);
-    motionPass(model, data, cd.v, cd.a);  // a = [0; qdd_b]: gives J_sb qdd_b + Jdot_s v
-    cd.a.template head<6>() = -stance_lu.solve(frameClassicalAccelerationWorldAligned(model, data, stance));
-  } else {
+  {
     detail::requireOnGround(other_sole, tol, "left");
     frameJacobianWorldAligned(model, data, other, J_other);
     const Matrix6<Scalar> normal = J_stance.template leftCols<6>().transpose() * J_stance.template leftCols<6>() +
@@ -259,8 +389,6 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
   const VectorX<Scalar>& tau_full = detail::rneaFromPlacements(model, data, cd.v, cd.a);
   s.base_velocity = cd.v.template head<6>();
   s.base_acceleration = cd.a.template head<6>();
-  FootContactTpl<Scalar>& stance_foot = right_is_reference ? s.right : s.left;
-  FootContactTpl<Scalar>& other_foot = right_is_reference ? s.left : s.right;
 
   Vector6<Scalar> wrench_stance = Vector6<Scalar>::Zero();
   Vector6<Scalar> wrench_other = Vector6<Scalar>::Zero();
@@ -269,9 +397,7 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
   };
   bool stance_loaded = true;
   bool other_loaded = false;
-  if (support != Support::kDouble) {
-    wrench_stance = single(stance_lu);
-  } else {
+  {
     // min |tau_b - H F|^2 subject to G F = tau_u, G = [J_ru^T J_lu^T], H = [J_rb^T J_lb^T]: the KKT system.
     cd.H.leftCols(6) = J_stance.rightCols(nj).transpose();
     cd.H.rightCols(6) = J_other.rightCols(nj).transpose();

@@ -24,7 +24,9 @@ void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, con
   for (std::size_t i = 1; i < model.bodies.size(); ++i) {
     const BodyTpl<Scalar>& body = model.bodies[i];
     data.liMi[i] = jointLocalPlacement(body, q[body.idx_q]);
-    data.oMi[i] = data.oMi[body.parent] * data.liMi[i];
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      data.oMi[i] = data.oMi[body.parent].template compose<decltype(kind)::value>(data.liMi[i]);
+    });
   }
 }
 

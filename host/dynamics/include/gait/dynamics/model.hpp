@@ -28,6 +28,9 @@ template <typename Scalar> struct BodyTpl {
   SE3Tpl<Scalar> joint_placement;    ///< the joint frame in the parent body's frame (parent_M_joint)
   bool placement_is_translation = false;  ///< joint_placement.rotation is exactly identity (skip a product)
   Vector3<Scalar> axis = Vector3<Scalar>::UnitZ();  ///< unit rotation axis in the joint frame (revolute)
+  /// kAboutX/Y/Z if the body's placement in its parent turns about that coordinate axis only
+  /// (placement_is_translation and an axis of +-x, +-y or +-z), so the passes can skip the zeros.
+  RotationKind rotation_kind = RotationKind::kGeneral;
   InertiaTpl<Scalar> inertia;        ///< of the body and its fixed links, in the body (joint) frame
   int idx_q = 0;                     ///< first index in q
   int idx_v = 0;                     ///< first index in v (and in tau, rows/columns of M)
@@ -88,6 +91,7 @@ template <typename Scalar> struct ModelTpl {
       nb.type = b.type;
       nb.joint_placement = b.joint_placement.template cast<NewScalar>();
       nb.placement_is_translation = b.placement_is_translation;
+      nb.rotation_kind = b.rotation_kind;
       nb.axis = b.axis.template cast<NewScalar>();
       nb.inertia = b.inertia.template cast<NewScalar>();
       nb.idx_q = b.idx_q;
@@ -141,10 +145,27 @@ using Model = ModelTpl<double>;
 using Data = DataTpl<double>;
 
 /// Placement of a revolute body in its parent for joint angle q_rad: joint_placement * Rot(axis, q_rad).
-template <typename Scalar> SE3Tpl<Scalar> jointLocalPlacement(const BodyTpl<Scalar>& body, const Scalar& q_rad) {
+template <typename Scalar>
+GAIT_DYNAMICS_INLINE SE3Tpl<Scalar> jointLocalPlacement(const BodyTpl<Scalar>& body, const Scalar& q_rad) {
+  if (body.rotation_kind != RotationKind::kGeneral) {
+    // An elementary rotation, built with exact 1s and 0s (the general formula's c + (1 - c) can be off by
+    // one rounding); the axis's sign (+1 or -1) turns it either way.
+    using std::cos;
+    using std::sin;
+    const int a = static_cast<int>(body.rotation_kind) - static_cast<int>(RotationKind::kAboutX);
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    const Scalar cos_q = cos(q_rad), sin_q = body.axis[a] * sin(q_rad);
+    SE3Tpl<Scalar> placement;  // identity rotation
+    placement.rotation(b, b) = cos_q;
+    placement.rotation(c, c) = cos_q;
+    placement.rotation(c, b) = sin_q;
+    placement.rotation(b, c) = -sin_q;
+    placement.translation = body.joint_placement.translation;
+    return placement;
+  }
   const Matrix3<Scalar> joint_rotation = axisAngleRotation(body.axis, q_rad);
   if (body.placement_is_translation) return SE3Tpl<Scalar>(joint_rotation, body.joint_placement.translation);
-  return SE3Tpl<Scalar>(body.joint_placement.rotation * joint_rotation, body.joint_placement.translation);
+  return SE3Tpl<Scalar>(body.joint_placement.rotation.lazyProduct(joint_rotation), body.joint_placement.translation);
 }
 
 /// Builds the floating-base model of a URDF through urdfdom: the root link floats, revolute and continuous

@@ -26,8 +26,11 @@ const VectorX<Scalar>& rneaFromPlacements(const ModelTpl<Scalar>& model, DataTpl
     Vector6<Scalar> joint_velocity;
     joint_velocity.template head<3>().setZero();
     joint_velocity.template tail<3>() = body.axis * v[body.idx_v];
-    data.v[i] = data.liMi[i].actInvMotion(data.v[body.parent]) + joint_velocity;
-    data.a[i] = data.liMi[i].actInvMotion(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      constexpr RotationKind K = decltype(kind)::value;
+      data.v[i] = data.liMi[i].template actInvMotion<K>(data.v[body.parent]) + joint_velocity;
+      data.a[i] = data.liMi[i].template actInvMotion<K>(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
+    });
     data.a[i].template tail<3>() += body.axis * a[body.idx_v];
     data.f[i] = body.inertia * data.a[i] + forceCross(data.v[i], Vector6<Scalar>(body.inertia * data.v[i]));
   }
@@ -35,7 +38,9 @@ const VectorX<Scalar>& rneaFromPlacements(const ModelTpl<Scalar>& model, DataTpl
   for (std::size_t i = n - 1; i > 0; --i) {
     const BodyTpl<Scalar>& body = model.bodies[i];
     data.tau[body.idx_v] = body.axis.dot(data.f[i].template tail<3>());
-    data.f[body.parent] += data.liMi[i].actForce(data.f[i]);
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      data.f[body.parent] += data.liMi[i].template actForce<decltype(kind)::value>(data.f[i]);
+    });
   }
   data.tau.template head<6>() = data.f[0];
   return data.tau;

@@ -6,8 +6,15 @@
 // Everything is templated on the scalar so that Eigen::AutoDiffScalar gives exact derivatives.
 #pragma once
 
+#include <type_traits>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+// The small spatial operations below run some twenty times per algorithm call; at -O2 GCC leaves many of
+// them (and Eigen's 3x3 products inside) as calls, which cost more than the arithmetic (perf: a third of
+// rnea's time). Forcing them inline keeps the passes straight-line code.
+#define GAIT_DYNAMICS_INLINE EIGEN_ALWAYS_INLINE
 
 namespace gait::dynamics {
 
@@ -25,8 +32,108 @@ template <typename Scalar> using Matrix6X = Eigen::Matrix<Scalar, 6, Eigen::Dyna
 inline double scalarValue(double x) { return x; }
 template <typename Scalar> double scalarValue(const Scalar& x) { return scalarValue(x.value()); }
 
+/// r * x, written out so that it inlines (the same sums, in the same order, as Eigen's product).
+template <typename Scalar, typename Vec>
+GAIT_DYNAMICS_INLINE Vector3<Scalar> rotate(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
+  const Scalar x0 = x[0], x1 = x[1], x2 = x[2];
+  return Vector3<Scalar>(r(0, 0) * x0 + r(0, 1) * x1 + r(0, 2) * x2, r(1, 0) * x0 + r(1, 1) * x1 + r(1, 2) * x2,
+                         r(2, 0) * x0 + r(2, 1) * x1 + r(2, 2) * x2);
+}
+/// r^T * x, written out likewise.
+template <typename Scalar, typename Vec>
+GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateTransposed(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
+  const Scalar x0 = x[0], x1 = x[1], x2 = x[2];
+  return Vector3<Scalar>(r(0, 0) * x0 + r(1, 0) * x1 + r(2, 0) * x2, r(0, 1) * x0 + r(1, 1) * x1 + r(2, 1) * x2,
+                         r(0, 2) * x0 + r(1, 2) * x1 + r(2, 2) * x2);
+}
+
+/// What is known of a rotation's structure, so that products skip the zeros of an elementary rotation.
+/// kAboutX/Y/Z: a rotation about that coordinate axis, with exactly 1 and 0s in that axis's row and column
+/// (a revolute joint whose placement has no rotation and whose axis is +-x, +-y or +-z: every joint of
+/// the Bioloid); kGeneral: any rotation.
+enum class RotationKind : unsigned char { kGeneral, kAboutX, kAboutY, kAboutZ };
+
+/// Calls f(std::integral_constant<RotationKind, kind>()), so that the callee is compiled once per kind.
+template <typename F> GAIT_DYNAMICS_INLINE void withRotationKind(RotationKind kind, F&& f) {
+  switch (kind) {
+    case RotationKind::kAboutX: f(std::integral_constant<RotationKind, RotationKind::kAboutX>()); return;
+    case RotationKind::kAboutY: f(std::integral_constant<RotationKind, RotationKind::kAboutY>()); return;
+    case RotationKind::kAboutZ: f(std::integral_constant<RotationKind, RotationKind::kAboutZ>()); return;
+    case RotationKind::kGeneral: break;
+  }
+  f(std::integral_constant<RotationKind, RotationKind::kGeneral>());
+}
+
+namespace detail {
+/// The fixed axis of an elementary rotation, and the two it turns (axis, b, c cyclic: x y z, y z x, z x y).
+template <RotationKind K> constexpr int kFixedAxis = K == RotationKind::kAboutX ? 0 : K == RotationKind::kAboutY ? 1 : 2;
+template <RotationKind K> constexpr int kTurnedB = (kFixedAxis<K> + 1) % 3;
+template <RotationKind K> constexpr int kTurnedC = (kFixedAxis<K> + 2) % 3;
+}  // namespace detail
+
+/// r * x for a rotation of kind K.
+template <RotationKind K, typename Scalar, typename Vec>
+GAIT_DYNAMICS_INLINE Vector3<Scalar> rotate(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
+  if constexpr (K == RotationKind::kGeneral) {
+    return rotate(r, x);
+  } else {
+    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
+    Vector3<Scalar> y;
+    y[a] = x[a];
+    y[b] = r(b, b) * x[b] + r(b, c) * x[c];
+    y[c] = r(c, b) * x[b] + r(c, c) * x[c];
+    return y;
+  }
+}
+/// r^T * x for a rotation of kind K.
+template <RotationKind K, typename Scalar, typename Vec>
+GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateTransposed(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
+  if constexpr (K == RotationKind::kGeneral) {
+    return rotateTransposed(r, x);
+  } else {
+    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
+    Vector3<Scalar> y;
+    y[a] = x[a];
+    y[b] = r(b, b) * x[b] + r(c, b) * x[c];
+    y[c] = r(b, c) * x[b] + r(c, c) * x[c];
+    return y;
+  }
+}
+/// l * r for a rotation r of kind K (l any).
+template <RotationKind K, typename Scalar>
+GAIT_DYNAMICS_INLINE Matrix3<Scalar> composeRotation(const Matrix3<Scalar>& l, const Matrix3<Scalar>& r) {
+  if constexpr (K == RotationKind::kGeneral) {
+    Matrix3<Scalar> lr;
+    lr.noalias() = l.lazyProduct(r);
+    return lr;
+  } else {
+    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
+    Matrix3<Scalar> lr;
+    lr.col(a) = l.col(a);
+    lr.col(b) = l.col(b) * r(b, b) + l.col(c) * r(c, b);
+    lr.col(c) = l.col(b) * r(b, c) + l.col(c) * r(c, c);
+    return lr;
+  }
+}
+/// l * r^T for a rotation r of kind K (l any).
+template <RotationKind K, typename Scalar>
+GAIT_DYNAMICS_INLINE Matrix3<Scalar> composeRotationTransposed(const Matrix3<Scalar>& l, const Matrix3<Scalar>& r) {
+  if constexpr (K == RotationKind::kGeneral) {
+    Matrix3<Scalar> lr;
+    lr.noalias() = l.lazyProduct(r.transpose());
+    return lr;
+  } else {
+    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
+    Matrix3<Scalar> lr;
+    lr.col(a) = l.col(a);
+    lr.col(b) = l.col(b) * r(b, b) + l.col(c) * r(b, c);
+    lr.col(c) = l.col(b) * r(c, b) + l.col(c) * r(c, c);
+    return lr;
+  }
+}
+
 /// Skew-symmetric matrix: skew(a) * b == a.cross(b).
-template <typename Scalar> Matrix3<Scalar> skew(const Vector3<Scalar>& a) {
+template <typename Scalar> GAIT_DYNAMICS_INLINE Matrix3<Scalar> skew(const Vector3<Scalar>& a) {
   Matrix3<Scalar> s;
   s << Scalar(0), -a.z(), a.y(), a.z(), Scalar(0), -a.x(), -a.y(), a.x(), Scalar(0);
   return s;
@@ -34,7 +141,8 @@ template <typename Scalar> Matrix3<Scalar> skew(const Vector3<Scalar>& a) {
 
 /// Rotation by angle_rad about the unit vector axis: c I + s [u]x + (1 - c) u u^T, entry by entry
 /// (differentiable in the angle; no matrix products on the hot path).
-template <typename Scalar> Matrix3<Scalar> axisAngleRotation(const Vector3<Scalar>& axis, const Scalar& angle_rad) {
+template <typename Scalar>
+GAIT_DYNAMICS_INLINE Matrix3<Scalar> axisAngleRotation(const Vector3<Scalar>& axis, const Scalar& angle_rad) {
   using std::cos;
   using std::sin;
   const Scalar c = cos(angle_rad), s = sin(angle_rad), t = Scalar(1) - c;
@@ -55,39 +163,68 @@ template <typename Scalar> struct SE3Tpl {
   SE3Tpl(const Matrix3<Scalar>& r, const Vector3<Scalar>& p) : rotation(r), translation(p) {}
 
   /// aMb * bMc = aMc.
-  SE3Tpl operator*(const SE3Tpl& bMc) const {
-    return SE3Tpl(rotation * bMc.rotation, rotation * bMc.translation + translation);
+  GAIT_DYNAMICS_INLINE SE3Tpl operator*(const SE3Tpl& bMc) const {
+    SE3Tpl aMc;
+    aMc.rotation.noalias() = rotation.lazyProduct(bMc.rotation);
+    aMc.translation = rotate(rotation, bMc.translation) + translation;
+    return aMc;
   }
   /// bMa from aMb.
-  SE3Tpl inverse() const {
-    return SE3Tpl(rotation.transpose(), -(rotation.transpose() * translation));
+  GAIT_DYNAMICS_INLINE SE3Tpl inverse() const {
+    return SE3Tpl(rotation.transpose(), -rotateTransposed(rotation, translation));
   }
   /// A point given in b, expressed in a.
-  Vector3<Scalar> act(const Vector3<Scalar>& point_b) const { return rotation * point_b + translation; }
+  GAIT_DYNAMICS_INLINE Vector3<Scalar> act(const Vector3<Scalar>& point_b) const {
+    return rotate(rotation, point_b) + translation;
+  }
 
-  /// Motion given in b (at b's origin) -> the same motion in a (at a's origin).
-  Vector6<Scalar> actMotion(const Vector6<Scalar>& m_b) const {
+  /// aMb * bMc for a bMc whose rotation is of kind K.
+  template <RotationKind K> GAIT_DYNAMICS_INLINE SE3Tpl compose(const SE3Tpl& bMc) const {
+    return SE3Tpl(composeRotation<K>(rotation, bMc.rotation), rotate(rotation, bMc.translation) + translation);
+  }
+  /// aMc * cMb^-1 = aMb for a cMb whose rotation is of kind K.
+  template <RotationKind K> GAIT_DYNAMICS_INLINE SE3Tpl composeInverse(const SE3Tpl& cMb) const {
+    SE3Tpl aMb;
+    aMb.rotation = composeRotationTransposed<K>(rotation, cMb.rotation);
+    aMb.translation = translation - rotate(aMb.rotation, cMb.translation);
+    return aMb;
+  }
+
+  /// Motion given in b (at b's origin) -> the same motion in a (at a's origin). K: the kind of rotation.
+  template <RotationKind K = RotationKind::kGeneral>
+  GAIT_DYNAMICS_INLINE Vector6<Scalar> actMotion(const Vector6<Scalar>& m_b) const {
     Vector6<Scalar> m_a;
-    m_a.template tail<3>().noalias() = rotation * m_b.template tail<3>();
-    m_a.template head<3>().noalias() = rotation * m_b.template head<3>();
+    m_a.template tail<3>() = rotate<K>(rotation, m_b.template tail<3>());
+    m_a.template head<3>() = rotate<K>(rotation, m_b.template head<3>());
     m_a.template head<3>() += translation.cross(m_a.template tail<3>());
     return m_a;
   }
   /// Motion given in a -> the same motion in b.
-  Vector6<Scalar> actInvMotion(const Vector6<Scalar>& m_a) const {
+  template <RotationKind K = RotationKind::kGeneral>
+  GAIT_DYNAMICS_INLINE Vector6<Scalar> actInvMotion(const Vector6<Scalar>& m_a) const {
     Vector6<Scalar> m_b;
     const Vector3<Scalar> v_at_b = m_a.template head<3>() - translation.cross(m_a.template tail<3>());
-    m_b.template head<3>().noalias() = rotation.transpose() * v_at_b;
-    m_b.template tail<3>().noalias() = rotation.transpose() * m_a.template tail<3>();
+    m_b.template head<3>() = rotateTransposed<K>(rotation, v_at_b);
+    m_b.template tail<3>() = rotateTransposed<K>(rotation, m_a.template tail<3>());
     return m_b;
   }
   /// Force given in b (moment about b's origin) -> the same force in a (moment about a's origin).
-  Vector6<Scalar> actForce(const Vector6<Scalar>& f_b) const {
+  template <RotationKind K = RotationKind::kGeneral>
+  GAIT_DYNAMICS_INLINE Vector6<Scalar> actForce(const Vector6<Scalar>& f_b) const {
     Vector6<Scalar> f_a;
-    f_a.template head<3>().noalias() = rotation * f_b.template head<3>();
-    f_a.template tail<3>().noalias() = rotation * f_b.template tail<3>();
+    f_a.template head<3>() = rotate<K>(rotation, f_b.template head<3>());
+    f_a.template tail<3>() = rotate<K>(rotation, f_b.template tail<3>());
     f_a.template tail<3>() += translation.cross(f_a.template head<3>());
     return f_a;
+  }
+  /// Force given in a (moment about a's origin) -> the same force in b (moment about b's origin).
+  template <RotationKind K = RotationKind::kGeneral>
+  GAIT_DYNAMICS_INLINE Vector6<Scalar> actInvForce(const Vector6<Scalar>& f_a) const {
+    Vector6<Scalar> f_b;
+    const Vector3<Scalar> moment_at_b = f_a.template tail<3>() - translation.cross(f_a.template head<3>());
+    f_b.template head<3>() = rotateTransposed<K>(rotation, f_a.template head<3>());
+    f_b.template tail<3>() = rotateTransposed<K>(rotation, moment_at_b);
+    return f_b;
   }
   /// The 6x6 matrix of actForce (its transpose maps motions from a to b).
   Matrix6<Scalar> forceMatrix() const {
@@ -105,7 +242,7 @@ template <typename Scalar> struct SE3Tpl {
 };
 
 /// Spatial cross product of motions: v x m.
-template <typename Scalar> Vector6<Scalar> motionCross(const Vector6<Scalar>& v, const Vector6<Scalar>& m) {
+template <typename Scalar> GAIT_DYNAMICS_INLINE Vector6<Scalar> motionCross(const Vector6<Scalar>& v, const Vector6<Scalar>& m) {
   Vector6<Scalar> r;
   r.template head<3>() = v.template tail<3>().cross(m.template head<3>()) + v.template head<3>().cross(m.template tail<3>());
   r.template tail<3>() = v.template tail<3>().cross(m.template tail<3>());
@@ -113,7 +250,7 @@ template <typename Scalar> Vector6<Scalar> motionCross(const Vector6<Scalar>& v,
 }
 
 /// Spatial cross product of a motion with a force: v x* f.
-template <typename Scalar> Vector6<Scalar> forceCross(const Vector6<Scalar>& v, const Vector6<Scalar>& f) {
+template <typename Scalar> GAIT_DYNAMICS_INLINE Vector6<Scalar> forceCross(const Vector6<Scalar>& v, const Vector6<Scalar>& f) {
   Vector6<Scalar> r;
   r.template head<3>() = v.template tail<3>().cross(f.template head<3>());
   r.template tail<3>() = v.template tail<3>().cross(f.template tail<3>()) + v.template head<3>().cross(f.template head<3>());
@@ -127,10 +264,10 @@ template <typename Scalar> struct InertiaTpl {
   Matrix3<Scalar> inertia_com_kg_m2 = Matrix3<Scalar>::Zero();
 
   /// Momentum (force vector) of a body moving with spatial velocity v.
-  Vector6<Scalar> operator*(const Vector6<Scalar>& v) const {
+  GAIT_DYNAMICS_INLINE Vector6<Scalar> operator*(const Vector6<Scalar>& v) const {
     Vector6<Scalar> h;
     h.template head<3>() = mass_kg * (v.template head<3>() - com_m.cross(v.template tail<3>()));
-    h.template tail<3>().noalias() = inertia_com_kg_m2 * v.template tail<3>();
+    h.template tail<3>() = rotate(inertia_com_kg_m2, v.template tail<3>());  // a symmetric 3x3 times a vector
     h.template tail<3>() += com_m.cross(h.template head<3>());
     return h;
   }
@@ -152,17 +289,22 @@ template <typename Scalar> struct InertiaTpl {
     sum.com_m = (mass_kg * com_m + other.mass_kg * other.com_m) / sum.mass_kg;
     const Vector3<Scalar> d1 = com_m - sum.com_m;
     const Vector3<Scalar> d2 = other.com_m - sum.com_m;
-    // Parallel-axis theorem: I_about_new_com = I_com - m * skew(d)^2.
-    sum.inertia_com_kg_m2 = inertia_com_kg_m2 - mass_kg * (skew(d1) * skew(d1)) + other.inertia_com_kg_m2 -
-                            other.mass_kg * (skew(d2) * skew(d2));
+    // Parallel-axis theorem: I_about_new_com = I_com - m skew(d)^2 = I_com + m ((d . d) I - d d^T).
+    sum.inertia_com_kg_m2 = inertia_com_kg_m2 + other.inertia_com_kg_m2;
+    sum.inertia_com_kg_m2.noalias() -= mass_kg * d1 * d1.transpose() + other.mass_kg * d2 * d2.transpose();
+    sum.inertia_com_kg_m2.diagonal().array() += mass_kg * d1.squaredNorm() + other.mass_kg * d2.squaredNorm();
     return sum;
   }
-  /// This inertia (given in b) expressed in a, given aMb.
-  InertiaTpl transformed(const SE3Tpl<Scalar>& aMb) const {
+  /// This inertia (given in b) expressed in a, given aMb whose rotation is of kind K.
+  template <RotationKind K = RotationKind::kGeneral>
+  GAIT_DYNAMICS_INLINE InertiaTpl transformed(const SE3Tpl<Scalar>& aMb) const {
     InertiaTpl r;
     r.mass_kg = mass_kg;
     r.com_m = aMb.act(com_m);
-    r.inertia_com_kg_m2 = aMb.rotation * inertia_com_kg_m2 * aMb.rotation.transpose();
+    // R I R^T = R (R I)^T, I being symmetric: two passes of R over three columns.
+    Matrix3<Scalar> rotated;
+    for (int k = 0; k < 3; ++k) rotated.row(k) = rotate<K>(aMb.rotation, inertia_com_kg_m2.col(k)).transpose();
+    for (int k = 0; k < 3; ++k) r.inertia_com_kg_m2.col(k) = rotate<K>(aMb.rotation, rotated.col(k));
     return r;
   }
 

@@ -61,10 +61,13 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
 
 /// series.csv of a filter result, one row per dense-check sample (the plots' data): time, support, per
 /// joint the filtered q, the reference q, the filtered and the raw torque, then the filtered and raw ZMP
-/// (stance sole frame) and the stance foot's normal and tangential force.
+/// (stance sole frame) and the stance foot's normal and tangential force. A run that failed in the
+/// optimiser checked no table: its rows are the raw retarget's, with the filtered cells empty.
 std::string seriesCsv(const FilterResult& result);
 
-/// report.json of a filter result (the fields issue 6 lists), pretty-printed, deterministic.
+/// report.json of a filter result (the fields issue 6 lists), pretty-printed, deterministic. `filtered`
+/// is null for a run that failed in the optimiser; `table_crc32` is the written table's CRC, null when
+/// no table was written.
 std::string reportJson(const FilterResult& result, const FilterOptions& options);
 
 }  // namespace gait::filter

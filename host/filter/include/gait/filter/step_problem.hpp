@@ -68,6 +68,11 @@ struct StepConfig {
   /// collocation points, where it is not constrained (the issue measured > 15 % overshoot at N = 25).
   double torque_margin = 0.15;
   double mu = 0.5;              ///< friction coefficient (paper: μ = 0.5)
+  /// The control points keep this far inside the joint position limits. The table the firmware plays
+  /// is the spline sampled at its knots, quantised to 1/16 servo unit and joined by Hermite cubics, which
+  /// can leave the spline's convex hull by a little; a walk that rests on a limit (a human knee straight
+  /// at heel strike, the Bioloid's knee stopping at 0) then crossed it by 0.0003 rad in the dense check.
+  double position_margin_rad = 0.005;
   /// F_min as a fraction of the robot's weight: the stance foot must stay firmly loaded, not just touch.
   double min_normal_force_fraction = 0.2;
   double zmp_margin_m = 0.005;  ///< distance the ZMP keeps from the sole's edge

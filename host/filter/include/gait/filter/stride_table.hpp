@@ -23,6 +23,10 @@ namespace gait::filter {
 /// for a joint without one).
 std::vector<int> mirrorIndex(const dynamics::Model& model);
 
+/// The support phase at stride time t (taken modulo the stride 2T) of the filter's stride of steps T:
+/// right single support on [0, T), left on [T, 2T). The filter plans no double-support phase yet.
+dynamics::Support strideSupport(double t_s, double step_s);
+
 /// The filtered stride at stride time t in [0, 2T]: q, q̇, q̈ in model order, and the support.
 dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
                               double t_s, double* q_b, double* qd_b, double* qdd_b);

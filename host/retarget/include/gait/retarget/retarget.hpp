@@ -65,4 +65,11 @@ struct RobotTrajectory {
 /// axis (naming the URDF).
 RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot, const RetargetOptions& options);
 
+/// The inverse of the leg-joint mapping: robot leg-joint trajectories (columns named after the URDF
+/// joints, radians, e.g. capture::MarkerIkResult::to_motion()) as the human coordinates that retarget()
+/// would map onto them (`hip_flexion_r`, ...), so that a walk solved on the robot by marker IK goes
+/// through the same stride fit and retarget as an OpenSim .mot. Throws InputError naming the motion for a
+/// missing leg joint, and as retarget() for the robot files.
+motion::Motion human_leg_coordinates(const motion::Motion& robot_legs, const robot::Robot& robot);
+
 }  // namespace gait::retarget
