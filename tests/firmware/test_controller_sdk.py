@@ -87,12 +87,18 @@ def test_identity_fields_read_back(link):
 
 def test_walk_and_stop_commands(link):
     """WRITE of COMMAND walks and stops the robot; READY does not stream, WALK does, and a stop plays on
-    (STOPPING) to the end of the cycle before READY."""
+    (STOPPING) to the end of the cycle before READY. A walk requested while READY is still moving to the
+    first key waits for it (firmware/README.md), so the test waits for WALK, up to one cycle."""
     port, packets = link
     assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_READY, COMM_SUCCESS, 0)
     assert packets.read4ByteTxRx(port, ID, CT["CT_FRAMES"])[0] == 0
     assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_WALK"]) == (COMM_SUCCESS, 0)
-    assert packets.read1ByteTxRx(port, ID, CT["CT_STATE"]) == (STATE_WALK, COMM_SUCCESS, 0)
+    deadline = time.monotonic() + CYCLE_S
+    state = STATE_READY
+    while state == STATE_READY and time.monotonic() < deadline:
+        state, result, error = packets.read1ByteTxRx(port, ID, CT["CT_STATE"])
+        assert (result, error) == (COMM_SUCCESS, 0)
+    assert state == STATE_WALK
     time.sleep(0.1)
     assert packets.read4ByteTxRx(port, ID, CT["CT_FRAMES"])[0] > 0
     assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_STOP"]) == (COMM_SUCCESS, 0)

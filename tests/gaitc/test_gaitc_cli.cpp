@@ -390,5 +390,8 @@ TEST(GaitcCli, UsageErrorsAreExitTwo) {
                         kExitUsage,
                         "--keys: expected an integer in 0..65535, found 'many'");
   expect_one_line_error(gaitc({"frobnicate"}, dir), kExitUsage, "unknown command 'frobnicate'");
+  // A ZMP margin that leaves none of the sole is the user's mistake, not an internal error (exit 3).
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--zmp-margin-mm", "35", "-o", "x.gtbl"}, dir), kExitUsage,
+                        "--zmp-margin-mm: must be less than 30.5 mm");
   EXPECT_TRUE(files_in(dir).empty());
 }

@@ -35,6 +35,7 @@ constexpr double kTimeScaleMax = 60.0;
 // The table name of the built-in walk (the header's name field holds GT_NAME_BYTES characters).
 constexpr const char* kBuiltinTableName = "builtin_walk";
 constexpr double kMillisPerSecond = 1000.0;
+constexpr double kMillimetresPerMetre = 1000.0;
 constexpr double kMicrosPerMilli = 1000.0;
 
 const char* const kHelp =
@@ -117,7 +118,13 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
   }
   if (const auto v = arguments.positive_number("--torque-max-nm")) options.step.torque_max_nm = *v;
   if (const auto v = arguments.positive_number("--mu")) options.step.mu = *v;
-  if (const auto v = arguments.positive_number("--zmp-margin-mm")) options.step.zmp_margin_m = *v / kMillisPerSecond;
+  if (const auto v = arguments.positive_number("--zmp-margin-mm")) {
+    // The margin shrinks the sole from every edge, so it must leave some of the narrower side.
+    const double half_sole_mm = 0.5 * std::min(options.step.sole_length_m, options.step.sole_width_m) * kMillimetresPerMetre;
+    if (*v >= half_sole_mm)
+      throw gait::OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
+    options.step.zmp_margin_m = *v / kMillimetresPerMetre;
+  }
   options.tick_us = layout.tick_us;
   options.table_name = layout.name;
   return options;
