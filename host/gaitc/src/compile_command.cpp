@@ -165,6 +165,19 @@ void warn_of_stale_report(const std::string& output_path, const char* why) {
     print_warnings({dir.string() + " is from an earlier compile and was left as it was (" + why + ")"});
 }
 
+// The first lines of both summaries: the table written, the motion and its human stride.
+void print_output_and_motion(const std::string& output_path, const MotionInput& motion) {
+  const gait::motion::GaitCycle& cycle = motion.cycle;
+  std::printf("gaitc: wrote %s\n", output_path.c_str());
+  std::printf("motion   %s: %s\n", cycle.source.c_str(), cycle.provenance.c_str());
+  if (motion.recording) {
+    std::printf("human    stride %.3f s found in the data, phase 0 at t = %.3f s (%s)\n", cycle.period_s,
+                cycle.phase0_source_time_s, cycle.phase0_event.c_str());
+  } else {
+    std::printf("human    stride %.3f s, phase 0 = %s\n", cycle.period_s, cycle.phase0_event.c_str());
+  }
+}
+
 void print_filter_summary(const std::string& output_path, const MotionInput& motion,
                           const gait::filter::FilterResult& result, const gait::robot::ServoMap& servos,
                           const std::optional<std::filesystem::path>& report_dir, bool plotted) {
@@ -174,15 +187,7 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
   double filtered_torque = 0.0, raw_torque = 0.0;
   for (double r : c.max_torque_ratio) filtered_torque = std::max(filtered_torque, r);
   for (double r : raw.max_torque_ratio) raw_torque = std::max(raw_torque, r);
-  std::printf("gaitc: wrote %s\n", output_path.c_str());
-  const gait::motion::GaitCycle& cycle = motion.cycle;
-  std::printf("motion   %s: %s\n", cycle.source.c_str(), cycle.provenance.c_str());
-  if (motion.recording) {
-    std::printf("human    stride %.3f s found in the data, phase 0 at t = %.3f s (%s)\n", cycle.period_s,
-                cycle.phase0_source_time_s, cycle.phase0_event.c_str());
-  } else {
-    std::printf("human    stride %.3f s, phase 0 = %s\n", cycle.period_s, cycle.phase0_event.c_str());
-  }
+  print_output_and_motion(output_path, motion);
   std::printf("stride   %.3f s: two steps of %.3f s (human step %.3f s, Froude-similar %.3f s)\n",
               2.0 * result.final_config.step_s, result.final_config.step_s, result.human_step_s, result.froude_step_s);
   std::printf("filter   %d variables, %d collocation points, %d iterations, %.2f s (%s)\n",
@@ -253,14 +258,7 @@ void print_summary(const std::string& output_path, const MotionInput& motion,
                    const gait::table::CompiledTable& compiled) {
   const gait::table::Table table(compiled.image, output_path);
   const gait::motion::GaitCycle& cycle = motion.cycle;
-  std::printf("gaitc: wrote %s\n", output_path.c_str());
-  std::printf("motion   %s: %s\n", cycle.source.c_str(), cycle.provenance.c_str());
-  if (motion.recording) {
-    std::printf("human    stride %.3f s found in the data, phase 0 at t = %.3f s (%s)\n", cycle.period_s,
-                cycle.phase0_source_time_s, cycle.phase0_event.c_str());
-  } else {
-    std::printf("human    stride %.3f s, phase 0 = %s\n", cycle.period_s, cycle.phase0_event.c_str());
-  }
+  print_output_and_motion(output_path, motion);
   std::printf("         %zu harmonics per coordinate, sampled at %zu points per stride\n", cycle.harmonic_count(),
               cycle.frames_per_stride());
   std::printf("stride   %.3f s = %.3f x human (%s)\n", trajectory.period_s, trajectory.time_scale,
