@@ -24,11 +24,11 @@ from __future__ import annotations
 import argparse
 import hashlib
 import math
-import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+
+from gaittools.files import write_atomic  # tools/ is the script's own folder, first on sys.path
 
 import numpy as np
 
@@ -243,19 +243,6 @@ def render(ik: Mot, grf: Mot, stride: Stride, fits: list[CoordinateFit]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Temporary file beside the target, then rename: the output is either complete or untouched."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp_name = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".tmp-")
-    try:
-        with os.fdopen(handle, "w") as out:
-            out.write(text)
-        os.replace(temp_name, path)
-    except BaseException:
-        os.unlink(temp_name)
-        raise
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--ik", type=Path, default=DEFAULT_IK, help="OpenSim IK .mot (default: %(default)s)")
@@ -267,7 +254,8 @@ def main(argv: list[str] | None = None) -> int:
         grf = read_mot(args.grf)
         stride = stride_from_grf(grf, ik.time_s)
         fits = [fit_coordinate(ik, name, stride.period_s, stride.phase0_s) for name in LEG_COORDINATES]
-        write_atomic(args.output, render(ik, grf, stride, fits))
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(args.output, render(ik, grf, stride, fits).encode("utf-8"))
     except InputError as error:
         print(f"make_builtin_walk.py: error: {error}", file=sys.stderr)
         return 1

@@ -20,10 +20,10 @@ import html
 import io
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
+
+from gaittools.files import write_atomic  # tools/ is the script's own folder, first on sys.path
 
 EXIT_NO_MATPLOTLIB = 3  # gaitc (host/gaitc/src/filter_report.cpp) reads this as "plots skipped"
 
@@ -44,21 +44,6 @@ LEG_JOINTS = ["hip_twist", "hip_lateral", "hip_swing", "knee", "ankle_swing", "a
 
 def number(text):
     return math.nan if text in ("null", "") else float(text)
-
-
-def write_atomic(path, data):
-    """Writes bytes to path through a temporary file in the same directory and a rename."""
-    fd, temp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    umask = os.umask(0)
-    os.umask(umask)
-    try:
-        os.chmod(temp, 0o666 & ~umask)  # mkstemp makes it private; the plots are ordinary files
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(temp, path)
-    except BaseException:
-        os.unlink(temp)
-        raise
 
 
 def save(fig, path):
