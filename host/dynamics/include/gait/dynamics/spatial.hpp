@@ -35,16 +35,26 @@ template <typename Scalar> double scalarValue(const Scalar& x) { return scalarVa
 /// r * x, written out so that it inlines (the same sums, in the same order, as Eigen's product).
 template <typename Scalar, typename Vec>
 GAIT_DYNAMICS_INLINE Vector3<Scalar> rotate(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
-  const Scalar x0 = x[0], x1 = x[1], x2 = x[2];
+  const auto &x0 = x.coeff(0), &x1 = x.coeff(1), &x2 = x.coeff(2);  // references: see cross()
   return Vector3<Scalar>(r(0, 0) * x0 + r(0, 1) * x1 + r(0, 2) * x2, r(1, 0) * x0 + r(1, 1) * x1 + r(1, 2) * x2,
                          r(2, 0) * x0 + r(2, 1) * x1 + r(2, 2) * x2);
 }
 /// r^T * x, written out likewise.
 template <typename Scalar, typename Vec>
 GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateTransposed(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
-  const Scalar x0 = x[0], x1 = x[1], x2 = x[2];
+  const auto &x0 = x.coeff(0), &x1 = x.coeff(1), &x2 = x.coeff(2);  // references: see cross()
   return Vector3<Scalar>(r(0, 0) * x0 + r(1, 0) * x1 + r(2, 0) * x2, r(0, 1) * x0 + r(1, 1) * x1 + r(2, 1) * x2,
                          r(0, 2) * x0 + r(1, 2) * x1 + r(2, 2) * x2);
+}
+
+/// a x b, written out so that it inlines (Eigen's cross on 3-blocks of 6-vectors stays a call at -O2; the
+/// same products, in the same order).
+template <typename VecA, typename VecB>
+GAIT_DYNAMICS_INLINE Vector3<typename VecA::Scalar> cross(const Eigen::MatrixBase<VecA>& a, const Eigen::MatrixBase<VecB>& b) {
+  // References, not copies: an automatic-differentiation scalar carries its whole gradient.
+  const auto &a0 = a.coeff(0), &a1 = a.coeff(1), &a2 = a.coeff(2);
+  const auto &b0 = b.coeff(0), &b1 = b.coeff(1), &b2 = b.coeff(2);
+  return Vector3<typename VecA::Scalar>(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0);
 }
 
 /// What is known of a rotation's structure, so that products skip the zeros of an elementary rotation.
@@ -196,14 +206,14 @@ template <typename Scalar> struct SE3Tpl {
     Vector6<Scalar> m_a;
     m_a.template tail<3>() = rotate<K>(rotation, m_b.template tail<3>());
     m_a.template head<3>() = rotate<K>(rotation, m_b.template head<3>());
-    m_a.template head<3>() += translation.cross(m_a.template tail<3>());
+    m_a.template head<3>() += cross(translation, m_a.template tail<3>());
     return m_a;
   }
   /// Motion given in a -> the same motion in b.
   template <RotationKind K = RotationKind::kGeneral>
   GAIT_DYNAMICS_INLINE Vector6<Scalar> actInvMotion(const Vector6<Scalar>& m_a) const {
     Vector6<Scalar> m_b;
-    const Vector3<Scalar> v_at_b = m_a.template head<3>() - translation.cross(m_a.template tail<3>());
+    const Vector3<Scalar> v_at_b = m_a.template head<3>() - cross(translation, m_a.template tail<3>());
     m_b.template head<3>() = rotateTransposed<K>(rotation, v_at_b);
     m_b.template tail<3>() = rotateTransposed<K>(rotation, m_a.template tail<3>());
     return m_b;
@@ -214,14 +224,14 @@ template <typename Scalar> struct SE3Tpl {
     Vector6<Scalar> f_a;
     f_a.template head<3>() = rotate<K>(rotation, f_b.template head<3>());
     f_a.template tail<3>() = rotate<K>(rotation, f_b.template tail<3>());
-    f_a.template tail<3>() += translation.cross(f_a.template head<3>());
+    f_a.template tail<3>() += cross(translation, f_a.template head<3>());
     return f_a;
   }
   /// Force given in a (moment about a's origin) -> the same force in b (moment about b's origin).
   template <RotationKind K = RotationKind::kGeneral>
   GAIT_DYNAMICS_INLINE Vector6<Scalar> actInvForce(const Vector6<Scalar>& f_a) const {
     Vector6<Scalar> f_b;
-    const Vector3<Scalar> moment_at_b = f_a.template tail<3>() - translation.cross(f_a.template head<3>());
+    const Vector3<Scalar> moment_at_b = f_a.template tail<3>() - cross(translation, f_a.template head<3>());
     f_b.template head<3>() = rotateTransposed<K>(rotation, f_a.template head<3>());
     f_b.template tail<3>() = rotateTransposed<K>(rotation, moment_at_b);
     return f_b;
@@ -244,16 +254,16 @@ template <typename Scalar> struct SE3Tpl {
 /// Spatial cross product of motions: v x m.
 template <typename Scalar> GAIT_DYNAMICS_INLINE Vector6<Scalar> motionCross(const Vector6<Scalar>& v, const Vector6<Scalar>& m) {
   Vector6<Scalar> r;
-  r.template head<3>() = v.template tail<3>().cross(m.template head<3>()) + v.template head<3>().cross(m.template tail<3>());
-  r.template tail<3>() = v.template tail<3>().cross(m.template tail<3>());
+  r.template head<3>() = cross(v.template tail<3>(), m.template head<3>()) + cross(v.template head<3>(), m.template tail<3>());
+  r.template tail<3>() = cross(v.template tail<3>(), m.template tail<3>());
   return r;
 }
 
 /// Spatial cross product of a motion with a force: v x* f.
 template <typename Scalar> GAIT_DYNAMICS_INLINE Vector6<Scalar> forceCross(const Vector6<Scalar>& v, const Vector6<Scalar>& f) {
   Vector6<Scalar> r;
-  r.template head<3>() = v.template tail<3>().cross(f.template head<3>());
-  r.template tail<3>() = v.template tail<3>().cross(f.template tail<3>()) + v.template head<3>().cross(f.template head<3>());
+  r.template head<3>() = cross(v.template tail<3>(), f.template head<3>());
+  r.template tail<3>() = cross(v.template tail<3>(), f.template tail<3>()) + cross(v.template head<3>(), f.template head<3>());
   return r;
 }
 
@@ -266,9 +276,9 @@ template <typename Scalar> struct InertiaTpl {
   /// Momentum (force vector) of a body moving with spatial velocity v.
   GAIT_DYNAMICS_INLINE Vector6<Scalar> operator*(const Vector6<Scalar>& v) const {
     Vector6<Scalar> h;
-    h.template head<3>() = mass_kg * (v.template head<3>() - com_m.cross(v.template tail<3>()));
+    h.template head<3>() = mass_kg * (v.template head<3>() - cross(com_m, v.template tail<3>()));
     h.template tail<3>() = rotate(inertia_com_kg_m2, v.template tail<3>());  // a symmetric 3x3 times a vector
-    h.template tail<3>() += com_m.cross(h.template head<3>());
+    h.template tail<3>() += cross(com_m, h.template head<3>());
     return h;
   }
   /// The 6x6 matrix of operator*.
