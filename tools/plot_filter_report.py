@@ -111,6 +111,19 @@ def main(directory):
     ax.plot([-hl, hl, hl, -hl, -hl], [-hw, -hw, hw, hw, -hw], "k-", label="stance sole")
     ax.plot([-hl + m, hl - m, hl - m, -hl + m, -hl + m], [-hw + m, -hw + m, hw - m, hw - m, -hw + m], "k:",
             label=f"margin {m:g} mm")
+    # With double-support phases the support polygon is the hull of both soles: draw the trailing sole
+    # where each phase found it (series.csv gives its centre and yaw in the leading sole's frame).
+    label = "trailing sole (double support)"
+    previous = None
+    for k, support in enumerate(s["support"]):
+        if support == "double" and previous != "double" and math.isfinite(s["trailing_x_m"][k]):
+            cx, cy, yaw = s["trailing_x_m"][k] * 1000, s["trailing_y_m"][k] * 1000, s["trailing_yaw_rad"][k]
+            corners = [(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw), (-hl, -hw)]
+            xs = [cx + math.cos(yaw) * u - math.sin(yaw) * v for u, v in corners]
+            ys = [cy + math.sin(yaw) * u + math.cos(yaw) * v for u, v in corners]
+            ax.plot(xs, ys, "--", color="0.5", label=label)
+            label = None
+        previous = support
     ax.plot([v * 1000 for v in s["raw_zmp_x_m"]], [v * 1000 for v in s["raw_zmp_y_m"]], ".", color="tab:red",
             markersize=2, label="raw retarget")
     ax.plot([v * 1000 for v in s["zmp_x_m"]], [v * 1000 for v in s["zmp_y_m"]], ".", color="tab:blue",

@@ -9,6 +9,7 @@
 #include "gait/filter/bspline.hpp"
 #include "gait/filter/filter.hpp"
 #include "gait/filter/reference.hpp"
+#include "gait/filter/stride_support.hpp"
 #include "gait/filter/stride_table.hpp"
 #include "gait/motion/builtin_walk.hpp"
 #include "gait/robot/robot.hpp"
@@ -57,13 +58,10 @@ TEST(BSpline, BasisSumsToOneAndDerivativesMatchFiniteDifferences) {
   EXPECT_NEAR(spline.evaluate(c.data(), 0.0)[1], spline.velocity_weight(0) * (c[1] - c[0]), 1e-12);
 }
 
-// Protects the exact gradients handed to SLSQP: cost, inequality and equality Jacobians equal central
-// finite differences of the same functions.
-TEST(StepProblem, GradientsMatchFiniteDifferences) {
+// The largest relative differences between the exact Jacobians of a step problem (inequalities,
+// equalities) and central finite differences of the same functions; the cost gradient is checked inline.
+std::pair<double, double> jacobianErrors(const filter::StepConfig& config) {
   const Inputs& in = inputs();
-  filter::StepConfig config;
-  config.collocation_points = 5;  // few points: the finite differences need 2n evaluations
-  config.smoothing_weight = 1e-4;  // the regulariser's gradient is checked too
   const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
   filter::StepProblem problem(in.biped, config, reference.stepFunction());
   std::vector<double> x = problem.referenceFit();
@@ -95,6 +93,27 @@ TEST(StepProblem, GradientsMatchFiniteDifferences) {
       worst_eq = std::max(worst_eq, std::abs(fd - jh[static_cast<std::size_t>(r) * n + v]) / (1.0 + std::abs(fd)));
     }
   }
+  return {worst_ineq, worst_eq};
+}
+
+// Protects the exact gradients handed to SLSQP: cost, inequality and equality Jacobians equal central
+// finite differences of the same functions.
+TEST(StepProblem, GradientsMatchFiniteDifferences) {
+  filter::StepConfig config;
+  config.collocation_points = 5;  // few points: the finite differences need 2n evaluations
+  config.smoothing_weight = 1e-4;  // the regulariser's gradient is checked too
+  const auto [worst_ineq, worst_eq] = jacobianErrors(config);
+  EXPECT_LT(worst_ineq, 1e-5);
+  EXPECT_LT(worst_eq, 1e-5);
+}
+
+// Protects the double-support rows' gradients: both feet's centres of pressure, friction and load
+// (through the least-|Γ|² wrench split), and the trailing sole's placement relative to t = 0.
+TEST(StepProblem, DoubleSupportGradientsMatchFiniteDifferences) {
+  filter::StepConfig config;
+  config.collocation_points = 5;
+  config.double_support_s = 0.2;
+  const auto [worst_ineq, worst_eq] = jacobianErrors(config);
   EXPECT_LT(worst_ineq, 1e-5);
   EXPECT_LT(worst_eq, 1e-5);
 }
@@ -146,6 +165,35 @@ TEST(Filter, StrideIsPeriodicAndMirrorSymmetric) {
     EXPECT_NEAR(qdT[m], qd0[mirror[m]], 2 * velocity_quantum_rad_s) << model.bodies[m + 1].joint_name;
     EXPECT_NEAR(q2T[m], q0[m], position_quantum_rad) << model.bodies[m + 1].joint_name;
   }
+}
+
+// Protects the double-support option (paper (v)): each step begins with 0.2 s on both feet; the played
+// table passes every check, including the trailing sole standing still and the ZMP inside the hull of both
+// soles; the table gets a key where the phase ends, and reading the table back gives the same phases.
+TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
+  filter::FilterOptions options;
+  options.step.double_support_s = 0.2;
+  const filter::FilterResult r = filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+  ASSERT_TRUE(r.passed) << r.failure;
+  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << c.name << " " << c.worst;
+  ASSERT_NE(r.check.find("trailing_sole_drift"), nullptr);
+  EXPECT_LE(r.check.find("trailing_sole_drift")->worst, filter::kTrailingSoleDriftM);
+  EXPECT_GE(r.check.min_zmp_margin_m, options.step.zmp_margin_m);
+  // Double-support samples exist in both steps and carry the trailing sole's place.
+  int double_samples = 0;
+  for (std::size_t k = 0; k < r.check.support.size(); ++k)
+    if (r.check.support[k] == static_cast<int>(dynamics::Support::kDouble)) {
+      ++double_samples;
+      EXPECT_TRUE(std::isfinite(r.check.trailing_x_m[k]));
+    }
+  EXPECT_EQ(double_samples, 2 * 201);  // [0, 0.2] and [1.0, 1.2] at 1 kHz
+  const filter::StrideSupport plan(r.table, inputs().robot.servos, inputs().biped);
+  ASSERT_TRUE(plan.planned()) << plan.why_unplanned();
+  EXPECT_EQ(plan.double_support_us(), 200000u);
+  EXPECT_STREQ(plan.at(100000), "double");
+  EXPECT_STREQ(plan.at(500000), "right");
+  EXPECT_STREQ(plan.at(1100000), "double");
+  EXPECT_STREQ(plan.at(1500000), "left");
 }
 
 // Protects determinism: the same input gives a byte-identical table.

@@ -1,7 +1,8 @@
 // The support phase read back from a table (gait/filter/stride_support.hpp): a stride whose second half
 // mirrors its first and whose steps start with both soles flat, as the dynamics filter writes it, is
 // right single support then left; anything else, such as the kinematic retarget of the human stride,
-// has no planned support. The filter's own tables are checked end to end in tests/gaitc.
+// has no planned support; a stride whose steps begin with the trailing sole standing still has
+// double-support phases. The filter's own tables are checked end to end in tests/gaitc.
 
 #include <gtest/gtest.h>
 
@@ -44,7 +45,7 @@ double first_step_rad(const std::string& joint, std::size_t joint_index, int key
 struct StrideShape {
   int perturb_q4 = 0;       // moves one position of the second step by this many Q4 steps
   bool bent_start = false;  // the right knee bent at t = 0 (and so the left one at t = T)
-  bool held_start = false;  // the second key repeats the first: the soles stand still, as in double support
+  bool held_start = false;  // the second key repeats the first: the soles stand still (double support)
 };
 
 // A looping stride in the filter's layout: 2·kSpans segments, the second step the mirror image E·q of the
@@ -118,14 +119,22 @@ TEST(StrideSupport, StepsThatDoNotStartFlatAreUnplanned) {
   EXPECT_NE(plan.why_unplanned().find("flat on the ground"), std::string::npos) << plan.why_unplanned();
 }
 
-// A stride whose trailing sole has not moved by the second key begins with a double-support phase, whose
-// length the table does not record: no support is guessed.
-TEST(StrideSupport, DoubleSupportOfUnrecordedLengthIsUnplanned) {
+// A stride whose trailing sole stands still up to the second key begins each step with a double-support
+// phase that ends at that key (the filter puts a key where its phase ends): double, then single support
+// on the stance foot, in both steps.
+TEST(StrideSupport, HeldStartIsDoubleSupportUpToTheKeyWhereTheSoleStillStands) {
   StrideShape shape;
   shape.held_start = true;
   const StrideSupport plan = support_of(stride(shape));
-  EXPECT_FALSE(plan.planned());
-  EXPECT_NE(plan.why_unplanned().find("double-support phase"), std::string::npos) << plan.why_unplanned();
+  ASSERT_TRUE(plan.planned()) << plan.why_unplanned();
+  constexpr std::uint32_t kSecondKeyUs = kStepUs / kSpans;
+  EXPECT_EQ(plan.double_support_us(), kSecondKeyUs);
+  EXPECT_STREQ(plan.at(0), "double");
+  EXPECT_STREQ(plan.at(kSecondKeyUs), "double");
+  EXPECT_STREQ(plan.at(kSecondKeyUs + 1000), "right");
+  EXPECT_STREQ(plan.at(kStepUs), "double");
+  EXPECT_STREQ(plan.at(kStepUs + kSecondKeyUs + 1000), "left");
+  EXPECT_STREQ(plan.at(2 * kStepUs), "double");
 }
 
 // The kinematic retarget of the built-in walk, which is left-right symmetric by construction, is still

@@ -393,5 +393,8 @@ TEST(GaitcCli, UsageErrorsAreExitTwo) {
   // A ZMP margin that leaves none of the sole is the user's mistake, not an internal error (exit 3).
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--zmp-margin-mm", "35", "-o", "x.gtbl"}, dir), kExitUsage,
                         "--zmp-margin-mm: must be less than 30.5 mm");
+  // So is a double-support phase that leaves no time for the swing (at least half the step).
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--step-s", "0.8", "--double-support-s", "0.4", "-o", "x.gtbl"}, dir),
+                        kExitUsage, "--double-support-s: must be shorter than half the step (0.400 s)");
   EXPECT_TRUE(files_in(dir).empty());
 }

@@ -37,6 +37,33 @@ Tracker tracker(const char* name, const char* unit, bool upper, double limit) {
   return t;
 }
 
+// Signed distance (m) of point p from the boundary of the convex hull of `points`: positive inside.
+// Andrew's monotone chain, then the nearest edge; a handful of points, so no cleverness.
+double hullMargin(const Eigen::Vector2d& p, std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  const auto turn = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {  // lower hull, counter-clockwise
+    while (k >= 2 && turn(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
+    while (k >= lower && turn(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  double margin = kInfinity;
+  for (std::size_t e = 0; e + 1 < k; ++e) {
+    const Eigen::Vector2d edge = hull[e + 1] - hull[e];
+    margin = std::min(margin, turn(hull[e], hull[e + 1], p) / edge.norm());
+  }
+  return margin;
+}
+
 }  // namespace
 
 CheckLimits CheckLimits::fromConfig(const StepConfig& config, double weight_n) {
@@ -74,7 +101,8 @@ std::string DenseCheck::failureText() const {
   return text.str();
 }
 
-DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, const StateFn& state,
+DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, double double_support_s,
+                      const StateFn& state,
                       const StateFn& reference, const std::function<double()>& disagreement, double rate_hz) {
   const dynamics::Model& model = biped.model;
   const int nj = biped.nj();
@@ -94,6 +122,8 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   Tracker gap = tracker("foot_gap", "m", false, limits.foot_gap_m - limits.ground_tolerance_m);
   Tracker touchdown = tracker("swing_sole_off_ground_at_step_ends", "m", true, limits.ground_tolerance_m);
   Tracker tilt = tracker("swing_sole_tilt_at_step_ends", "rad", true, limits.ground_tilt_rad);
+  Tracker drift = tracker("trailing_sole_drift", "m", true, kTrailingSoleDriftM);
+  Tracker turn = tracker("trailing_sole_turn", "rad", true, limits.ground_tilt_rad);
 
   DenseCheck out;
   out.joint_names.resize(nj);
@@ -113,36 +143,61 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   std::vector<double> times;
   for (int k = 0; k < sample_count; ++k) times.push_back(k / rate_hz);
   const std::size_t regular = times.size();
-  for (double t : {0.5 * step_s, 1.5 * step_s}) times.push_back(t);
+  const double mid_swing_s = 0.5 * (double_support_s + step_s);
+  for (double t : {mid_swing_s, step_s + mid_swing_s}) times.push_back(t);
   for (double t : {0.0, step_s}) times.push_back(t);
 
+  const dynamics::ContactTolerances checked, unchecked = dynamics::ContactTolerances::unchecked();
+  dynamics::SE3Tpl<double> trailing_at_start;  // the trailing sole where the current double support began
+  bool was_double = false;
+  std::vector<Eigen::Vector2d> sole_corners(2 * 4);
   for (std::size_t k = 0; k < times.size(); ++k) {
     const double t = times[k];
     const dynamics::Support support = state(t, q.data(), qd.data(), qdd.data());
     const bool right = support == dynamics::Support::kRight;
-    const int swing_frame = right ? biped.left_sole : biped.right_sole;
-    const auto& s = dynamics::contactInverseDynamics(biped, cd, support, stance_pose, q, qd, qdd);
-    const dynamics::FootContactTpl<double>& foot = right ? s.right : s.left;
+    const bool both = support == dynamics::Support::kDouble;
+    // In double support the world is the right sole's frame and the left sole is "the other" one; the
+    // trailing sole drifts a little between the optimiser's points, which the drift check bounds.
+    const int swing_frame = right || both ? biped.left_sole : biped.right_sole;
+    const auto& s = dynamics::contactInverseDynamics(biped, cd, support, stance_pose, q, qd, qdd, both ? unchecked : checked);
+    const dynamics::FootContactTpl<double>& foot = right || both ? s.right : s.left;
     const dynamics::SE3Tpl<double> swing = dynamics::framePlacement(model, cd.data, swing_frame);
     // Corners of the swing sole: lowest height, and the smallest lateral distance from the stance sole.
     double min_z = kInfinity, min_gap = kInfinity;
-    const double outward = right ? 1.0 : -1.0;  // the swing foot lies on +y of a right stance foot
+    const double outward = right || both ? 1.0 : -1.0;  // the left sole lies on +y of the right one
     for (double sx : {-1.0, 1.0})
       for (double sy : {-1.0, 1.0}) {
         const Eigen::Vector3d corner = swing.translation + swing.rotation * Eigen::Vector3d(sx * half_l, sy * half_w, 0.0);
         min_z = std::min(min_z, corner.z());
         min_gap = std::min(min_gap, outward * corner.y() - half_w);
       }
-    if (k >= regular + 2) {  // a step end: the swing sole touches down flat
+    if (k >= regular + 2) {  // a step end: the swing sole touches down flat (or stands, in double support)
       touchdown.add(std::abs(swing.translation.z()), t);
       tilt.add(std::acos(std::clamp(swing.rotation(2, 2), -1.0, 1.0)), t);
       continue;
     }
-    if (k >= regular) {  // a mid-step instant
+    if (k >= regular) {  // a mid-swing instant
       clearance.add(min_z, t);
       continue;
     }
-    height.add(min_z, t);
+    const bool first_step = t < step_s;
+    // The leading sole's frame in the world: the right sole's (the world) in the first step, the left's
+    // in the second, whose double support begins with the left sole just landed.
+    const dynamics::SE3Tpl<double> leading = !both || first_step ? stance_pose : swing;
+    double trailing_x = std::numeric_limits<double>::quiet_NaN(), trailing_y = trailing_x, trailing_yaw = trailing_x;
+    if (both) {
+      if (!was_double) trailing_at_start = swing;
+      const dynamics::SE3Tpl<double> moved = trailing_at_start.inverse() * swing;
+      drift.add(moved.translation.norm(), t);
+      turn.add(std::acos(std::clamp(0.5 * (moved.rotation.trace() - 1.0), -1.0, 1.0)), t);
+      const dynamics::SE3Tpl<double> trailing = leading.inverse() * (first_step ? swing : stance_pose);
+      trailing_x = trailing.translation.x();
+      trailing_y = trailing.translation.y();
+      trailing_yaw = std::atan2(trailing.rotation(1, 0), trailing.rotation(0, 0));
+    } else {
+      height.add(min_z, t);
+    }
+    was_double = both;
     gap.add(min_gap, t);
     for (int m = 0; m < nj; ++m) {
       const auto& body = model.bodies[m + 1];
@@ -153,15 +208,31 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
       out.torque_nm[m].push_back(s.tau_nm[m]);
       out.q_rad[m].push_back(q[m]);
     }
-    normal.add(foot.normal_force_n, t);
-    friction.add(foot.friction_ratio, t);
-    const double zx = s.zmp_world_m.x(), zy = s.zmp_world_m.y();
-    const double margin = std::isfinite(zx) && std::isfinite(zy) ? std::min(half_l - std::abs(zx), half_w - std::abs(zy))
-                                                                  : -kInfinity;
+    // Both feet's sums in double support; the other foot carries nothing in single support.
+    const dynamics::FootContactTpl<double>& other = right || both ? s.left : s.right;
+    const double normal_n = foot.normal_force_n + other.normal_force_n;
+    const double friction_ratio = std::max(foot.friction_ratio, other.friction_ratio);
+    const Eigen::Vector3d zmp_leading = leading.inverse().act(s.zmp_world_m);
+    const double zx = zmp_leading.x(), zy = zmp_leading.y();
+    double margin = -kInfinity;
+    if (std::isfinite(zx) && std::isfinite(zy)) {
+      if (both) {
+        std::size_t c = 0;
+        for (const dynamics::SE3Tpl<double>* sole : {&stance_pose, &swing})
+          for (double sx : {-1.0, 1.0})
+            for (double sy : {-1.0, 1.0})
+              sole_corners[c++] = leading.inverse().act(sole->act(Eigen::Vector3d(sx * half_l, sy * half_w, 0.0))).head<2>();
+        margin = hullMargin(Eigen::Vector2d(zx, zy), sole_corners);
+      } else {
+        margin = std::min(half_l - std::abs(zx), half_w - std::abs(zy));
+      }
+    }
+    normal.add(normal_n, t);
+    friction.add(friction_ratio, t);
     zmp.add(margin, t);
     out.min_zmp_margin_m = std::min(out.min_zmp_margin_m, margin);
-    out.max_friction_ratio = std::max(out.max_friction_ratio, foot.friction_ratio);
-    out.min_normal_force_n = std::min(out.min_normal_force_n, foot.normal_force_n);
+    out.max_friction_ratio = std::max(out.max_friction_ratio, friction_ratio);
+    out.min_normal_force_n = std::min(out.min_normal_force_n, normal_n);
     if (disagreement)
       out.max_interpolator_disagreement_units = std::max(out.max_interpolator_disagreement_units, disagreement());
     if (reference) {
@@ -172,11 +243,15 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
       }
     }
     out.time_s.push_back(t);
-    out.support.push_back(right ? 0 : 1);
+    out.support.push_back(static_cast<int>(support));
     out.zmp_x_m.push_back(zx);
     out.zmp_y_m.push_back(zy);
-    out.normal_force_n.push_back(foot.normal_force_n);
-    out.tangential_force_n.push_back(std::hypot(foot.wrench_world[0], foot.wrench_world[1]));
+    out.normal_force_n.push_back(normal_n);
+    const Eigen::Vector2d tangential = (foot.wrench_world + other.wrench_world).head<2>();
+    out.tangential_force_n.push_back(tangential.norm());
+    out.trailing_x_m.push_back(trailing_x);
+    out.trailing_y_m.push_back(trailing_y);
+    out.trailing_yaw_rad.push_back(trailing_yaw);
   }
   out.samples = static_cast<int>(regular);
   if (reference) {
@@ -185,6 +260,8 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   }
   for (Tracker* t : {&torque, &normal, &friction, &zmp, &position, &velocity, &height, &clearance, &gap, &touchdown, &tilt})
     out.checks.push_back(t->check);
+  if (double_support_s > 0.0)
+    for (Tracker* t : {&drift, &turn}) out.checks.push_back(t->check);
   return out;
 }
 

@@ -74,6 +74,7 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
   };
   const dynamics::Model& model = biped.model;
   const double T = options.step.step_s;
+  const double S = options.step.double_support_s;
   const double weight_n = model.totalMass() * kGravityM_s2;
   FilterResult result;
   result.human_step_s = 0.5 * raw.human_period_s;
@@ -82,10 +83,10 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
   const RetargetReference reference(raw, model, T);
   const StateFn reference_state = [&](double t, double* q, double* qd, double* qdd) {
     reference.state(t, q, qd, qdd);
-    return t < T ? dynamics::Support::kRight : dynamics::Support::kLeft;
+    return strideSupport(t, T, S);
   };
   const CheckLimits limits = CheckLimits::fromConfig(options.step, weight_n);
-  result.raw_check = denseCheck(biped, limits, T, reference_state, reference_state);
+  result.raw_check = denseCheck(biped, limits, T, S, reference_state, reference_state);
 
   StepConfig config = options.step;
   std::vector<double> x;
@@ -140,9 +141,9 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
     double disagreement = 0.0;
     const StateFn played = [&](double t, double* q, double* qd, double* qdd) {
       disagreement = player.state(static_cast<std::uint32_t>(std::llround(t * kMicrosPerSecond)), q, qd, qdd);
-      return t < T ? dynamics::Support::kRight : dynamics::Support::kLeft;
+      return strideSupport(t, T, S);
     };
-    result.check = denseCheck(biped, limits, T, played, reference_state, [&] { return disagreement; });
+    result.check = denseCheck(biped, limits, T, S, played, reference_state, [&] { return disagreement; });
     if (result.check.passed()) {
       say("filter: the dense check passes (" + std::to_string(result.check.samples) + " samples at 1 kHz)");
       result.passed = true;
@@ -229,7 +230,7 @@ std::string seriesCsv(const FilterResult& r) {
   for (const std::string& name : names) o << ",tau_" << name << "_nm";
   for (const std::string& name : names) o << ",rawtau_" << name << "_nm";
   o << ",zmp_x_m,zmp_y_m,raw_zmp_x_m,raw_zmp_y_m,normal_force_n,tangential_force_n,raw_normal_force_n,"
-       "raw_tangential_force_n\n";
+       "raw_tangential_force_n,trailing_x_m,trailing_y_m,trailing_yaw_rad\n";
   const std::size_t n = filtered ? std::min(f.time_s.size(), raw.time_s.size()) : raw.time_s.size();
   const std::size_t nj = names.size();
   // A filtered column's cell: empty when the run has no filtered samples.
@@ -238,7 +239,7 @@ std::string seriesCsv(const FilterResult& r) {
   };
   for (std::size_t k = 0; k < n; ++k) {
     const int support = filtered ? f.support[k] : raw.support[k];
-    o << number(filtered ? f.time_s[k] : raw.time_s[k]) << "," << (support == 0 ? "right" : "left");
+    o << number(filtered ? f.time_s[k] : raw.time_s[k]) << "," << dynamics::supportName(static_cast<dynamics::Support>(support));
     for (std::size_t m = 0; m < nj; ++m) o << "," << cell(filtered ? &f.q_rad[m] : nullptr, k);
     // The raw retarget's own trajectory is the reference.
     for (std::size_t m = 0; m < nj; ++m) o << "," << number(raw.q_rad[m][k]);
@@ -246,7 +247,11 @@ std::string seriesCsv(const FilterResult& r) {
     for (std::size_t m = 0; m < nj; ++m) o << "," << number(raw.torque_nm[m][k]);
     o << "," << cell(&f.zmp_x_m, k) << "," << cell(&f.zmp_y_m, k) << "," << number(raw.zmp_x_m[k]) << ","
       << number(raw.zmp_y_m[k]) << "," << cell(&f.normal_force_n, k) << "," << cell(&f.tangential_force_n, k) << ","
-      << number(raw.normal_force_n[k]) << "," << number(raw.tangential_force_n[k]) << "\n";
+      << number(raw.normal_force_n[k]) << "," << number(raw.tangential_force_n[k]);
+    // Where the trailing sole stands in double support (the filtered gait's, else the raw one's).
+    const DenseCheck& feet = filtered ? f : raw;
+    o << "," << number(feet.trailing_x_m[k]) << "," << number(feet.trailing_y_m[k]) << "," << number(feet.trailing_yaw_rad[k])
+      << "\n";
   }
   return o.str();
 }
@@ -284,7 +289,13 @@ std::string reportJson(const FilterResult& r, const FilterOptions& options) {
   } else {
     o << "  \"table_crc32\": null,\n";
   }
-  o << "  \"support\": " << quotedJson("right single support on [0, step_s), left on [step_s, stride_s)") << ",\n";
+  o << "  \"double_support_s\": " << number(options.step.double_support_s) << ",\n";
+  o << "  \"support\": "
+    << quotedJson(options.step.double_support_s > 0.0
+                      ? "double support on [0, double_support_s], right single support to step_s, double support on "
+                        "[step_s, step_s + double_support_s], left single support to stride_s"
+                      : "right single support on [0, step_s), left on [step_s, stride_s)")
+    << ",\n";
   // A run that failed in the optimiser checked no table: there is no filtered gait to summarise.
   o << "  \"filtered\": ";
   if (r.check.samples > 0) {

@@ -25,6 +25,8 @@ constexpr std::array<std::array<double, 2>, kSoleCorners> kCornerSign = {{{1, 1}
 
 // Rows are scaled so that 1 is a physically relevant amount: a centimetre for positions.
 constexpr double kLengthScaleM = 0.01;
+// Two collocation times this close are one point.
+constexpr double kSameTimeS = 1e-9;
 
 // Composite Gauss–Legendre, 5 nodes (exact to degree 9) on each of kQuadratureSubdivisions pieces of a
 // knot span: products of two cubic basis functions (degree 6) are integrated exactly, the reference
@@ -58,6 +60,8 @@ const char* constraintKindName(ConstraintKind kind) {
     case ConstraintKind::kPeriodicVelocity: return "periodic_velocity";
     case ConstraintKind::kSwingOnGround: return "swing_on_ground";
     case ConstraintKind::kSwingFlat: return "swing_flat";
+    case ConstraintKind::kFootLoad: return "foot_load";
+    case ConstraintKind::kTrailingSoleFixed: return "trailing_sole_fixed";
   }
   return "?";
 }
@@ -76,16 +80,23 @@ struct StepProblem::AutoDiffState {
 };
 
 namespace {
-// Rows of a point: normal, friction, 2 per joint, 4 ZMP, 4 heights, 4 gaps, then 3 equality rows
-// (swing height, two tilt components) used at t = 0 only.
-int pointRows(int nj) { return kRowTorque + 2 * nj + 3 * kSoleCorners + 3; }
+// Rows of a point, computed at every point, each point's constraints a subset (see the constructor):
+// normal force, friction (right sole), 2 per joint; the centre of pressure inside the shrunk sole, 4 for
+// the right sole (in single support: the ZMP) and 4 for the left (double support); 4 swing-sole heights,
+// 4 foot gaps; double support's left friction and both feet's load; then the left sole's placement:
+// height, two tilt components, x, y and the yaw component R(1,0) (equalities: the first 3 at t = 0, all
+// 6 at the other double-support points).
+constexpr int kDoubleSupportRows = 3;  // left friction, right load, left load
+constexpr int kSolePlacementRows = 6;
+constexpr int kEqualityPointRows = 3;  // at t = 0: height and tilt
 int rowZmp(int nj) { return kRowTorque + 2 * nj; }
-int rowHeight(int nj) { return rowZmp(nj) + kSoleCorners; }
+int rowHeight(int nj) { return rowZmp(nj) + 2 * kSoleCorners; }
 int rowGap(int nj) { return rowHeight(nj) + kSoleCorners; }
-int rowEquality(int nj) { return rowGap(nj) + kSoleCorners; }
-constexpr int kEqualityPointRows = 3;
-
-// An inequality row's source: a point row (point · rows + row), or a linear velocity row (−1 − index).
+int rowDoubleSupport(int nj) { return rowGap(nj) + kSoleCorners; }
+int rowEquality(int nj) { return rowDoubleSupport(nj) + kDoubleSupportRows; }
+int pointRows(int nj) { return rowEquality(nj) + kSolePlacementRows; }
+// The placement rows that are differences from point 0's (x, y, yaw); the others are absolute.
+constexpr int kFirstRelativePlacementRow = 3;
 }  // namespace
 
 StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config, const ReferenceFn& reference)
@@ -99,6 +110,8 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   if (!(config.mu > 0.0)) throw std::invalid_argument("the friction coefficient must be positive");
   if (!(config.zmp_margin_m >= 0.0) || 2.0 * config.zmp_margin_m >= std::min(config.sole_length_m, config.sole_width_m))
     throw std::invalid_argument("the ZMP margin must be non-negative and leave part of the sole");
+  if (!(config.double_support_s >= 0.0) || !(config.double_support_s < 0.5 * config.step_s))
+    throw std::invalid_argument("the double-support phase must be at least 0 and shorter than half the step");
   for (int j = 0; j < kLegJointCount; ++j) {
     const int body = model.bodyIndex(legJointNames()[j]);
     if (body < 0) throw std::invalid_argument(model.source + ": the leg joint " + legJointNames()[j] + " is missing");
@@ -133,32 +146,68 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
     }
   }
 
-  // Collocation points.
-  times_.resize(N);
-  basis_.resize(N);
-  for (int i = 0; i < N; ++i) {
-    times_[i] = config.step_s * i / (N - 1);
+  // Collocation points: the uniform grid, and with a double-support phase its end and the swing's middle.
+  const double S = config.double_support_s, T = config.step_s;
+  const double mid_swing_s = 0.5 * (S + T);
+  for (int i = 0; i < N; ++i) times_.push_back(T * i / (N - 1));
+  const auto on_grid = [&](double t) {
+    return std::any_of(times_.begin(), times_.end(), [&](double u) { return std::abs(u - t) <= kSameTimeS; });
+  };
+  // The trailing sole is held at its t = 0 placement at M points spread over (0, S]. Its deviation
+  // from there is, to first order, a C2 piecewise cubic on the spline's knots, zero at t = 0; M = 3 +
+  // the knots inside (0, S) zeros make it vanish, and more points would only repeat those rows
+  // (nearly dependent equalities, on which SLSQP stalls).
+  std::vector<double> holding_times;
+  if (S > 0.0) {
+    int interior_knots = 0;
+    for (int k = 1; k < spline_.spans(); ++k) interior_knots += k * spline_.span_s() < S - kSameTimeS;
+    const int M = kSplineDegree + interior_knots;
+    for (int k = 1; k <= M; ++k) holding_times.push_back(S * k / M);
+    for (double t : holding_times)
+      if (!on_grid(t)) times_.push_back(t);
+    if (!on_grid(mid_swing_s)) times_.push_back(mid_swing_s);
+    std::sort(times_.begin(), times_.end());
+  }
+  const int points = static_cast<int>(times_.size());
+  basis_.resize(points);
+  double_support_.resize(points);
+  std::vector<char> holds_trailing_sole(points, 0);
+  for (int i = 0; i < points; ++i) {
     basis_[i] = spline_.basis(times_[i]);
+    double_support_[i] = S > 0.0 && times_[i] <= S + kSameTimeS;
+    for (double t : holding_times) holds_trailing_sole[i] |= std::abs(times_[i] - t) <= kSameTimeS;
+    if (std::abs(times_[i] - mid_swing_s) <= kSameTimeS) mid_swing_point_ = i;
   }
 
-  // Inequality rows.
+  // Inequality rows: each point's, then the linear velocity rows.
   rows_per_point_ = pointRows(nj);
   const double torque_scale = config.torque_max_nm;
-  for (int i = 0; i < N; ++i) {
-    const double t = times_[i];
-    inequality_info_.push_back({ConstraintKind::kNormalForce, -1, t, weight_n_, "N"});
-    inequality_info_.push_back({ConstraintKind::kFriction, -1, t, weight_n_, "N (|Ft|²−μ²Fn² over mg)"});
+  const auto point_row = [&](int i, int local, ConstraintKind kind, int joint, double scale, const char* unit) {
+    inequality_info_.push_back({kind, joint, times_[i], scale, unit});
+    inequality_rows_.push_back(i * rows_per_point_ + local);
+  };
+  for (int i = 0; i < points; ++i) {
+    const bool both_feet = inDoubleSupport(i);
+    point_row(i, kRowNormal, ConstraintKind::kNormalForce, -1, weight_n_, "N");
+    point_row(i, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
     for (int j = 0; j < kLegJointCount; ++j) {
-      inequality_info_.push_back({ConstraintKind::kTorque, leg_model_index_[j], t, torque_scale, "N·m"});
-      inequality_info_.push_back({ConstraintKind::kTorque, leg_model_index_[j], t, torque_scale, "N·m"});
+      const int m = leg_model_index_[j];
+      point_row(i, kRowTorque + 2 * m, ConstraintKind::kTorque, m, torque_scale, "N·m");
+      point_row(i, kRowTorque + 2 * m + 1, ConstraintKind::kTorque, m, torque_scale, "N·m");
     }
-    for (int c = 0; c < kSoleCorners; ++c) inequality_info_.push_back({ConstraintKind::kZmp, -1, t, kLengthScaleM, "m"});
-    const bool end_point = i == 0 || i == N - 1;  // there the swing sole is on the ground (equalities)
-    if (!end_point)
+    for (int c = 0; c < (both_feet ? 2 : 1) * kSoleCorners; ++c)
+      point_row(i, rowZmp(nj) + c, ConstraintKind::kZmp, -1, kLengthScaleM, "m");
+    // The swing sole is on the ground (equalities) at the step's ends and in double support.
+    const bool swing_on_ground = both_feet || i == 0 || i == points - 1;
+    if (!swing_on_ground)
       for (int c = 0; c < kSoleCorners; ++c)
-        inequality_info_.push_back({ConstraintKind::kSwingHeight, -1, t, kLengthScaleM, "m"});
-    for (int c = 0; c < kSoleCorners; ++c)
-      inequality_info_.push_back({ConstraintKind::kFootGap, -1, t, kLengthScaleM, "m"});
+        point_row(i, rowHeight(nj) + c, ConstraintKind::kSwingHeight, -1, kLengthScaleM, "m");
+    for (int c = 0; c < kSoleCorners; ++c) point_row(i, rowGap(nj) + c, ConstraintKind::kFootGap, -1, kLengthScaleM, "m");
+    if (both_feet) {
+      point_row(i, rowDoubleSupport(nj), ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
+      point_row(i, rowDoubleSupport(nj) + 1, ConstraintKind::kFootLoad, -1, weight_n_, "N");
+      point_row(i, rowDoubleSupport(nj) + 2, ConstraintKind::kFootLoad, -1, weight_n_, "N");
+    }
   }
   for (int j = 0; j < kLegJointCount; ++j) {
     const double limit = model.bodies[leg_model_index_[j] + 1].velocity_rad_s;
@@ -172,6 +221,16 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   equality_info_.push_back({ConstraintKind::kSwingOnGround, -1, 0.0, kLengthScaleM, "m"});
   equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
   equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
+  for (int r = 0; r < kEqualityPointRows; ++r) equality_rows_.push_back(rowEquality(nj) + r);
+  // In double support the trailing sole stays where it was at t = 0: flat on the ground, not moved.
+  for (int i = 1; i < points; ++i) {
+    if (!holds_trailing_sole[i]) continue;
+    for (int r = 0; r < kSolePlacementRows; ++r) {
+      const bool angle = r == 1 || r == 2 || r == 5;
+      equality_info_.push_back({ConstraintKind::kTrailingSoleFixed, -1, times_[i], angle ? 1.0 : kLengthScaleM, angle ? "rad" : "m"});
+      equality_rows_.push_back(i * rows_per_point_ + rowEquality(nj) + r);
+    }
+  }
 
   // Cost matrices by quadrature.
   gram_.assign(K * K, 0.0);
@@ -202,8 +261,8 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   quad_.resize(K * K);
   for (int e = 0; e < K * K; ++e) quad_[e] = gram_[e] + config.smoothing_weight * t4 * accel_gram[e];
 
-  point_value_.assign(static_cast<std::size_t>(N) * rows_per_point_, 0.0);
-  point_deriv_.assign(static_cast<std::size_t>(N) * rows_per_point_ * kStateDerivs, 0.0);
+  point_value_.assign(static_cast<std::size_t>(points) * rows_per_point_, 0.0);
+  point_deriv_.assign(static_cast<std::size_t>(points) * rows_per_point_ * kStateDerivs, 0.0);
   cached_x_.assign(n, 0.0);
   g_buffer_.assign(inequality_count(), 0.0);
   h_buffer_.assign(equality_count(), 0.0);
@@ -237,21 +296,22 @@ void StepProblem::evaluate(const double* x) {
   if (cache_valid_ && std::equal(x, x + n, cached_x_.begin())) return;
   const int K = config_.control_points;
   const int nj = biped_.nj();
-  const int N = config_.collocation_points;
+  const int points = static_cast<int>(times_.size());
   AutoDiffState& s = *ad_;
   const double torque_limit = config_.torque_max_nm * (1.0 - config_.torque_margin);
   const double x_hi = 0.5 * config_.sole_length_m - config_.zmp_margin_m;
   const double y_hi = 0.5 * config_.sole_width_m - config_.zmp_margin_m;
   const double f_min = config_.min_normal_force_fraction * weight_n_;
   const double half_l = 0.5 * config_.sole_length_m, half_w = 0.5 * config_.sole_width_m;
-  const int mid = (N - 1) / 2;
+  const double zmp_scale = weight_n_ * kLengthScaleM;
+  const double weight2 = weight_n_ * weight_n_;
 
   for (int m = 0; m < nj; ++m) {
     s.q[m] = AD(config_.fixed_q_b[m], Derivs::Zero());
     s.qd[m] = AD(0.0, Derivs::Zero());
     s.qdd[m] = AD(0.0, Derivs::Zero());
   }
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < points; ++i) {
     const BasisSample& b = basis_[i];
     for (int j = 0; j < kLegJointCount; ++j) {
       double v[3] = {0.0, 0.0, 0.0};
@@ -262,31 +322,54 @@ void StepProblem::evaluate(const double* x) {
       s.qd[m] = AD(v[1], kStateDerivs, kLegJointCount + j);
       s.qdd[m] = AD(v[2], kStateDerivs, 2 * kLegJointCount + j);
     }
-    const auto& sol = dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kRight, s.stance, s.q, s.qd, s.qdd);
-    const dynamics::Vector6<AD>& w = sol.right.wrench_world;  // at the world origin = the stance sole centre
+    const bool both_feet = inDoubleSupport(i);
+    const auto& sol = both_feet ? dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kDouble, s.stance,
+                                                                    s.q, s.qd, s.qdd,
+                                                                    dynamics::ContactTolerances::unchecked())
+                                : dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kRight, s.stance,
+                                                                    s.q, s.qd, s.qdd);
+    const dynamics::Vector6<AD>& w = sol.right.wrench_world;  // at the world origin = the right sole centre
     double* value = &point_value_[static_cast<std::size_t>(i) * rows_per_point_];
     double* deriv = &point_deriv_[static_cast<std::size_t>(i) * rows_per_point_ * kStateDerivs];
     const auto store = [&](int row, const AD& scaled) {
       value[row] = scaled.value();
       Eigen::Map<Derivs>(deriv + row * kStateDerivs) = scaled.derivatives();
     };
-    store(kRowNormal, (AD(f_min) - w[2]) / weight_n_);
-    store(kRowFriction, (w[0] * w[0] + w[1] * w[1] - config_.mu * config_.mu * w[2] * w[2]) / (weight_n_ * weight_n_));
+    // A foot's centre of pressure inside its shrunk sole, each side as a moment inequality on the wrench
+    // in the sole's frame (x = −M_y/F_z, y = M_x/F_z: the ZMP bound for F_z > 0, smooth when F_z is not).
+    const auto store_pressure_centre = [&](int row, const AD& force_z, const AD& moment_x, const AD& moment_y) {
+      store(row + 0, (-moment_y - x_hi * force_z) / zmp_scale);
+      store(row + 1, (moment_y - x_hi * force_z) / zmp_scale);
+      store(row + 2, (moment_x - y_hi * force_z) / zmp_scale);
+      store(row + 3, (-moment_x - y_hi * force_z) / zmp_scale);
+    };
+    const auto friction_row = [&](const dynamics::Vector6<AD>& wrench) {
+      return AD((wrench[0] * wrench[0] + wrench[1] * wrench[1] - config_.mu * config_.mu * wrench[2] * wrench[2]) / weight2);
+    };
+    const dynamics::SE3Tpl<AD> swing = dynamics::framePlacement(s.biped.model, s.cd.data, s.biped.left_sole);
+    const dynamics::Vector6<AD>& w_left = sol.left.wrench_world;
+    store(kRowNormal, (AD(f_min) - w[2] - w_left[2]) / weight_n_);
+    store(kRowFriction, friction_row(w));
     for (int m = 0; m < nj; ++m) {
       store(kRowTorque + 2 * m, (sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
       store(kRowTorque + 2 * m + 1, (-sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
     }
-    // ZMP: x = −M_y/F_z, y = M_x/F_z; each side of the shrunk sole as a moment inequality.
-    const double zmp_scale = weight_n_ * kLengthScaleM;
     const int rz = rowZmp(nj);
-    store(rz + 0, (-w[4] - x_hi * w[2]) / zmp_scale);
-    store(rz + 1, (w[4] - x_hi * w[2]) / zmp_scale);
-    store(rz + 2, (w[3] - y_hi * w[2]) / zmp_scale);
-    store(rz + 3, (-w[3] - y_hi * w[2]) / zmp_scale);
+    store_pressure_centre(rz, w[2], w[3], w[4]);
+    if (both_feet) {
+      // The left wrench in the left sole's frame, about its centre.
+      const dynamics::Vector3<AD> force = swing.rotation.transpose() * w_left.template head<3>();
+      const dynamics::Vector3<AD> moment =
+          swing.rotation.transpose() * (w_left.template tail<3>() - dynamics::cross(swing.translation, w_left.template head<3>()));
+      store_pressure_centre(rz + kSoleCorners, force[2], moment[0], moment[1]);
+      const int rd = rowDoubleSupport(nj);
+      store(rd + 0, friction_row(w_left));
+      store(rd + 1, -w[2] / weight_n_);
+      store(rd + 2, -w_left[2] / weight_n_);
+    }
     // The swing (left) sole.
-    const dynamics::SE3Tpl<AD> swing = dynamics::framePlacement(s.biped.model, s.cd.data, s.biped.left_sole);
-    const double required_height =
-        i == mid ? std::max(config_.swing_clearance_m, config_.swing_height_margin_m) : config_.swing_height_margin_m;
+    const double required_height = i == mid_swing_point_ ? std::max(config_.swing_clearance_m, config_.swing_height_margin_m)
+                                                         : config_.swing_height_margin_m;
     const double required_y = half_w + config_.foot_gap_m;
     for (int c = 0; c < kSoleCorners; ++c) {
       const double dx = kCornerSign[c][0] * half_l, dy = kCornerSign[c][1] * half_w;
@@ -299,6 +382,9 @@ void StepProblem::evaluate(const double* x) {
     store(re + 0, swing.translation.z() / kLengthScaleM);
     store(re + 1, swing.rotation(0, 2));
     store(re + 2, swing.rotation(1, 2));
+    store(re + 3, swing.translation.x() / kLengthScaleM);
+    store(re + 4, swing.translation.y() / kLengthScaleM);
+    store(re + 5, swing.rotation(1, 0));
   }
   std::copy(x, x + n, cached_x_.begin());
   cache_valid_ = true;
@@ -335,42 +421,30 @@ double StepProblem::cost(const double* x, double* grad) {
   return J;
 }
 
+// Adds the derivative of point row `point_row` (point · rows + local), chained through that point's
+// B-spline basis, times `sign`, to the Jacobian row `out` (n entries).
+void StepProblem::chainPointRow(int point_row, double sign, double* out) const {
+  const int K = config_.control_points;
+  const double* d = &point_deriv_[static_cast<std::size_t>(point_row) * kStateDerivs];
+  const BasisSample& b = basis_[point_row / rows_per_point_];
+  for (int j = 0; j < kLegJointCount; ++j)
+    for (int order = 0; order < 3; ++order) {
+      const double dv = sign * d[order * kLegJointCount + j];
+      if (dv == 0.0) continue;
+      for (int a = 0; a < kSpanBasisCount; ++a) out[j * K + b.first + a] += dv * b.value[order][a];
+    }
+}
+
 void StepProblem::inequalities(const double* x, double* g, double* jac) {
   evaluate(x);
   const int K = config_.control_points;
   const int n = variable_count();
-  const int nj = biped_.nj();
-  const int N = config_.collocation_points;
   if (jac != nullptr) std::fill(jac, jac + static_cast<std::size_t>(inequality_count()) * n, 0.0);
   int row = 0;
-  // A point row and its chain rule through the B-spline basis.
-  const auto emit = [&](int i, int local) {
-    const std::size_t base = static_cast<std::size_t>(i) * rows_per_point_ + local;
-    g[row] = point_value_[base];
-    if (jac != nullptr) {
-      const double* d = &point_deriv_[base * kStateDerivs];
-      const BasisSample& b = basis_[i];
-      double* out = jac + static_cast<std::size_t>(row) * n;
-      for (int j = 0; j < kLegJointCount; ++j)
-        for (int order = 0; order < 3; ++order) {
-          const double dv = d[order * kLegJointCount + j];
-          if (dv == 0.0) continue;
-          for (int a = 0; a < kSpanBasisCount; ++a) out[j * K + b.first + a] += dv * b.value[order][a];
-        }
-    }
+  for (const int point_row : inequality_rows_) {
+    g[row] = point_value_[point_row];
+    if (jac != nullptr) chainPointRow(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
     ++row;
-  };
-  for (int i = 0; i < N; ++i) {
-    emit(i, kRowNormal);
-    emit(i, kRowFriction);
-    for (int j = 0; j < kLegJointCount; ++j) {
-      emit(i, kRowTorque + 2 * leg_model_index_[j]);
-      emit(i, kRowTorque + 2 * leg_model_index_[j] + 1);
-    }
-    for (int c = 0; c < kSoleCorners; ++c) emit(i, rowZmp(nj) + c);
-    if (i != 0 && i != N - 1)
-      for (int c = 0; c < kSoleCorners; ++c) emit(i, rowHeight(nj) + c);
-    for (int c = 0; c < kSoleCorners; ++c) emit(i, rowGap(nj) + c);
   }
   for (int j = 0; j < kLegJointCount; ++j) {
     const double limit = inequality_info_[row].scale;
@@ -393,7 +467,6 @@ void StepProblem::equalities(const double* x, double* h, double* jac) {
   evaluate(x);
   const int K = config_.control_points;
   const int n = variable_count();
-  const int nj = biped_.nj();
   if (jac != nullptr) std::fill(jac, jac + static_cast<std::size_t>(equality_count()) * n, 0.0);
   const auto set = [&](int row, int var, double v) {
     if (jac != nullptr) jac[static_cast<std::size_t>(row) * n + var] += v;
@@ -414,17 +487,17 @@ void StepProblem::equalities(const double* x, double* h, double* jac) {
     set(row, e * K + 1, -w_start);
     set(row, e * K, w_start);
   }
-  for (int r = 0; r < kEqualityPointRows; ++r, ++row) {
-    const std::size_t base = static_cast<std::size_t>(rowEquality(nj) + r);  // point 0
-    h[row] = point_value_[base];
+  // The swing sole's placement rows; a trailing sole's x, y and yaw relative to point 0's.
+  const int placement_base = rowEquality(biped_.nj());
+  for (const int point_row : equality_rows_) {
+    const int local = point_row % rows_per_point_;
+    const bool relative = point_row >= rows_per_point_ && local - placement_base >= kFirstRelativePlacementRow;
+    h[row] = point_value_[point_row] - (relative ? point_value_[local] : 0.0);
     if (jac != nullptr) {
-      const double* d = &point_deriv_[base * kStateDerivs];
-      const BasisSample& b = basis_[0];
-      for (int j = 0; j < kLegJointCount; ++j)
-        for (int order = 0; order < 3; ++order)
-          for (int a = 0; a < kSpanBasisCount; ++a)
-            set(row, j * K + b.first + a, d[order * kLegJointCount + j] * b.value[order][a]);
+      chainPointRow(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
+      if (relative) chainPointRow(local, -1.0, jac + static_cast<std::size_t>(row) * n);
     }
+    ++row;
   }
 }
 

@@ -17,6 +17,8 @@ namespace {
 // A key and its mirror hold the same angle through two servo channels: each is rounded to Q4 on its own,
 // so they differ by at most one Q4 step; the small excess absorbs the floating-point conversions.
 constexpr double kMirrorToleranceRad = 1.0 / GT_POS_ONE / robot::kServoUnitsPerRad + 1e-9;
+// The double-support phase is measured at the dense check's rate.
+constexpr std::uint32_t kScanStepUs = 1000;
 
 // printf into a std::string, for the one-line reasons.
 template <typename... Args> std::string text(const char* pattern, Args... args) {
@@ -27,7 +29,7 @@ template <typename... Args> std::string text(const char* pattern, Args... args) 
 
 // Why the table `view` of `image` is no filter stride, or "" if it is one; then *step_us is T.
 std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8_t>& image, const robot::ServoMap& servos,
-                            const dynamics::Biped& biped, std::uint32_t* step_us_out) {
+                            const dynamics::Biped& biped, std::uint32_t* step_us_out, std::uint32_t* double_support_us_out) {
 
   // 1. The filter's layout: a loop of two steps with one key per knot each.
   if ((view.flags & GT_FLAG_LOOP) == 0) return "the table does not loop";
@@ -84,9 +86,10 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
                   "%.1f mm off the stance sole's plane and tilted %.1f deg)",
                   t_us * 1e-6, 1e3 * height_m, deg_from_rad(tilt_rad));
   }
-  // 4. The trailing sole leaves the ground: a filter step swings it from the first key on. A stride whose
-  // trailing sole still stands at its t = 0 pose at the second key is not one (a double-support phase,
-  // which the filter does not plan yet and the table would not record, would look like this).
+  // 4. The trailing (left) sole leaves the ground within the step: a filter step may begin with a
+  // double-support phase, which lasts while that sole stands where it stood at t = 0 (within the dense
+  // check's ground tolerance and drift bound). Shorter than a control tick, the phase is none: the
+  // firmware could not play it.
   const auto left_in_right = [&](std::uint32_t t_us) {
     player.state(t_us, q_first.data(), qd.data(), qdd.data());
     q.tail(nj) = Eigen::Map<const Eigen::VectorXd>(q_first.data(), nj);
@@ -95,13 +98,21 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
            dynamics::framePlacement(model, data, biped.left_sole);
   };
   const dynamics::SE3Tpl<double> at_start = left_in_right(0);
-  const dynamics::SE3Tpl<double> at_second_key = left_in_right(gt_key_time_us(&view, 1));
-  const double moved_m = (at_second_key.translation - at_start.translation).norm();
-  const double turned_rad =
-      std::acos(std::clamp(0.5 * ((at_start.rotation.transpose() * at_second_key.rotation).trace() - 1.0), -1.0, 1.0));
-  if (moved_m <= limits.ground_tolerance_m && turned_rad <= limits.ground_tilt_rad)
-    return "its steps begin with a double-support phase (the trailing sole has not moved by the second key), "
-           "whose length the table does not record";
+  std::uint32_t standing_us = 0;
+  for (std::uint32_t t_us = kScanStepUs; t_us < step_us; t_us += kScanStepUs) {
+    const dynamics::SE3Tpl<double> now = left_in_right(t_us);
+    const double height_m = std::abs(now.translation.z());
+    const double moved_m = (now.translation - at_start.translation).norm();
+    if (height_m > limits.ground_tolerance_m || moved_m > kTrailingSoleDriftM) break;
+    standing_us = t_us;
+  }
+  if (standing_us + kScanStepUs >= step_us) return "its trailing sole never leaves the ground";
+  // The filter puts a key where the phase ends; the sole then rises slowly (it left at rest), so the
+  // phase is the last key it still stood at.
+  std::uint32_t double_support_us = 0;
+  for (std::uint16_t k = 1; k < half; ++k)
+    if (gt_key_time_us(&view, k) <= standing_us) double_support_us = gt_key_time_us(&view, k);
+  *double_support_us_out = double_support_us;
   *step_us_out = step_us;
   return "";
 }
@@ -114,15 +125,16 @@ StrideSupport::StrideSupport(const std::vector<std::uint8_t>& image, const robot
   const gt_status_t status = gt_table_open(&view, image.data(), image.size());
   if (status != GT_OK) throw std::invalid_argument(std::string("not a valid gait table: ") + gt_status_text(status));
   duration_us_ = view.duration_us;
-  why_unplanned_ = unplannedReason(view, image, servos, biped, &step_us_);
+  why_unplanned_ = unplannedReason(view, image, servos, biped, &step_us_, &double_support_us_);
   planned_ = why_unplanned_.empty();
 }
 
 const char* StrideSupport::at(std::uint32_t t_us) const {
   if (!planned_) return "none";
-  // The filter's own phase rule, with no double-support phase: the table does not record one.
+  // The filter's own phase rule, with the double-support phase the table shows.
   constexpr double kSecondsPerMicro = 1e-6;
-  return dynamics::supportName(strideSupport(t_us * kSecondsPerMicro, step_us_ * kSecondsPerMicro));
+  return dynamics::supportName(
+      strideSupport(t_us * kSecondsPerMicro, step_us_ * kSecondsPerMicro, double_support_us_ * kSecondsPerMicro));
 }
 
 }  // namespace gait::filter

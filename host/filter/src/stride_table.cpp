@@ -1,5 +1,6 @@
 #include "gait/filter/stride_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -11,6 +12,12 @@ constexpr double kMicrosPerSecond = 1e6;
 constexpr double kPositionScale = GT_POS_ONE;             // Q4
 constexpr double kVelocityScale = 1 << GT_VEL_FRAC_BITS;  // Q2
 constexpr double kVelocityMaxQ = std::numeric_limits<std::int16_t>::max();
+
+// The support of stride time first_step ? in_step_s : T + in_step_s, for in_step_s in [0, T].
+dynamics::Support stepSupport(bool first_step, double in_step_s, double double_support_s) {
+  if (double_support_s > 0.0 && in_step_s <= double_support_s) return dynamics::Support::kDouble;
+  return first_step ? dynamics::Support::kRight : dynamics::Support::kLeft;
+}
 
 }  // namespace
 
@@ -29,18 +36,20 @@ std::vector<int> mirrorIndex(const dynamics::Model& model) {
   return mirror;
 }
 
-dynamics::Support strideSupport(double t_s, double step_s) {
+dynamics::Support strideSupport(double t_s, double step_s, double double_support_s) {
   const double stride_s = 2.0 * step_s;
   const double t = t_s - stride_s * std::floor(t_s / stride_s);
-  return t < step_s ? dynamics::Support::kRight : dynamics::Support::kLeft;
+  const bool first_step = t < step_s;
+  return stepSupport(first_step, first_step ? t : t - step_s, double_support_s);
 }
 
 dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
                               double t_s, double* q_b, double* qd_b, double* qdd_b) {
   const double T = problem.config().step_s;
+  const dynamics::Support support = stepSupport(t_s < T, t_s < T ? t_s : t_s - T, problem.config().double_support_s);
   if (t_s < T) {
     problem.jointState(x.data(), t_s, q_b, qd_b, qdd_b);
-    return dynamics::Support::kRight;
+    return support;
   }
   const int nj = static_cast<int>(mirror.size());
   // Scratch of the mirror step: a thread-local buffer sized once, so sampling does not allocate.
@@ -54,7 +63,7 @@ dynamics::Support strideState(const StepProblem& problem, const std::vector<doub
     qd_b[m] = qd[mirror[m]];
     qdd_b[m] = qdd[mirror[m]];
   }
-  return dynamics::Support::kLeft;
+  return support;
 }
 
 std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std::vector<double>& x,
@@ -73,9 +82,22 @@ std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std
     ids[j] = servos.channels[j].dxl_id;
   }
   const int spans = problem.spline().spans();
-  const int segments = 2 * spans;  // both steps of the stride
   const double T = problem.config().step_s;
+  const double S = problem.config().double_support_s;
   const auto step_us = static_cast<std::uint64_t>(std::llround(T * kMicrosPerSecond));
+  // The keys of one step: every knot, and the end of the double-support phase, so that the table shows
+  // where it ends (StrideSupport reads it back). Splitting a knot span there loses nothing: the two
+  // Hermite segments through the split point's position and velocity are the span's own cubic.
+  std::vector<std::pair<double, std::uint32_t>> step_keys;  // (t_s, time_us)
+  for (int k = 0; k < spans; ++k)
+    step_keys.emplace_back(T * k / spans, static_cast<std::uint32_t>((static_cast<std::uint64_t>(k) * step_us + spans / 2) / spans));
+  const auto ds_us = static_cast<std::uint32_t>(std::llround(S * kMicrosPerSecond));
+  if (S > 0.0 && std::none_of(step_keys.begin(), step_keys.end(), [&](const auto& key) { return key.second == ds_us; })) {
+    step_keys.emplace_back(S, ds_us);
+    std::sort(step_keys.begin(), step_keys.end());
+  }
+  const int per_step = static_cast<int>(step_keys.size());
+  const int segments = 2 * per_step;  // both steps of the stride
   const gt_layout_t layout{static_cast<std::uint8_t>(joints), static_cast<std::uint16_t>(segments + 1), tick_us,
                            GT_FLAG_LOOP, ids.data(), name.c_str()};
   std::vector<std::uint8_t> image(gt_image_bytes(layout.joint_count, layout.key_count));
@@ -84,12 +106,15 @@ std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std
   std::vector<double> q(nj), qd(nj), qdd(nj);
   std::vector<std::int16_t> pos_q(joints), vel_q(joints), first_pos(joints), first_vel(joints);
   for (int k = 0; k <= segments; ++k) {
-    const auto time_us = static_cast<std::uint32_t>((static_cast<std::uint64_t>(k) * step_us + spans / 2) / spans);
+    const bool second_step = k >= per_step;
+    const auto& key = step_keys[static_cast<std::size_t>(k % per_step)];
+    const auto time_us = k == segments ? static_cast<std::uint32_t>(2 * step_us)
+                                       : static_cast<std::uint32_t>(key.second + (second_step ? step_us : 0));
     if (k == segments) {  // GT_FLAG_LOOP: the last key repeats the first exactly
       pos_q = first_pos;
       vel_q = first_vel;
     } else {
-      strideState(problem, x, mirror, T * k / spans, q.data(), qd.data(), qdd.data());
+      strideState(problem, x, mirror, key.first + (second_step ? T : 0.0), q.data(), qd.data(), qdd.data());
       for (std::size_t j = 0; j < joints; ++j) {
         const robot::ServoChannel& channel = servos.channels[j];
         const double units = channel.units_from_rad(q[model_index[j]]);

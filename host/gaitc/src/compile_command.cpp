@@ -56,6 +56,8 @@ const char* const kHelp =
     "  --robot URDF           robot model (default: the project's bioloid_typea.urdf)\n"
     "  --servo-map CSV        servo map (default: the project's servo_map.csv)\n"
     "  --step-s S             dynamics filter: one step (half a stride) in seconds (default 1.0)\n"
+    "  --double-support-s S   begin each step with S seconds on both feet, S < step/2 (default: none, the\n"
+    "                         paper's instantaneous change of support)\n"
     "  --knots N              B-spline control points per leg joint and step (default 8)\n"
     "  --collocation N        collocation points per step, odd (default 25; doubled while the check fails)\n"
     "  --torque-max-nm G      servo torque limit (default 1.5, the AX-12A stall torque)\n"
@@ -95,7 +97,7 @@ const std::vector<OptionSpec> kOptions = {
     {"--step-s", "", true},     {"--knots", "", true},        {"--collocation", "", true},
     {"--torque-max-nm", "", true}, {"--mu", "", true},        {"--zmp-margin-mm", "", true},
     {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
-    {"--no-report", "", false},
+    {"--no-report", "", false}, {"--double-support-s", "", true},
     {"--bvh-unit-m", "", true},
 };
 
@@ -110,6 +112,11 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
                                               "times the gait with --step-s and puts a key at every B-spline knot");
   gait::filter::FilterOptions options;
   if (const auto v = arguments.positive_number("--step-s")) options.step.step_s = *v;
+  if (const auto v = arguments.positive_number("--double-support-s")) {
+    if (*v >= 0.5 * options.step.step_s)
+      throw gait::OptionError("--double-support-s", format("must be shorter than half the step (%.3f s), which also swings a foot", 0.5 * options.step.step_s));
+    options.step.double_support_s = *v;
+  }
   if (const auto v = arguments.integer_in("--knots", gait::filter::kMinControlPoints, kKnotsMax))
     options.step.control_points = static_cast<int>(*v);
   if (const auto v = arguments.integer_in("--collocation", gait::filter::kMinCollocationPoints, kCollocationMax)) {

@@ -87,8 +87,11 @@ int run_export(const std::vector<std::string>& args) {
   gait::write_file_atomic(*output_path, csv.str());
   std::fprintf(stderr, "gaitc: wrote %s: %zu samples at %g Hz of %u joints, support %s\n", output_path->c_str(),
                gait::table::export_row_count(table, rate_hz), rate_hz, table.view().joint_count,
-               support.planned() ? "right then left (a filter stride)"
-                                 : ("none: not a filter stride, " + support.why_unplanned()).c_str());
+               !support.planned()             ? ("none: not a filter stride, " + support.why_unplanned()).c_str()
+               : support.double_support_us() == 0 ? "right then left (a filter stride)"
+                                                  : format("double for %.3f s, then right; the same, then left "
+                                                                 "(a filter stride with double-support phases)",
+                                                                 support.double_support_us() * 1e-6).c_str());
   return kExitOk;
 }
 

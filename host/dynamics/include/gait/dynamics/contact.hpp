@@ -66,6 +66,12 @@ struct ContactTolerances {
   double ground_tilt_rad = 1e-2;          ///< angle between a stance sole's z axis and the vertical
   double foot_velocity = 1e-3;            ///< m/s and rad/s, norm of a stance sole's twist
   double foot_acceleration = 1e-2;        ///< m/s^2 and rad/s^2, norm of a stance sole's acceleration
+  /// No check at all: for callers that hold the feet by constraints of their own (an optimiser's
+  /// iterates may violate them on the way; a played trajectory may drift between its constraint points).
+  static ContactTolerances unchecked() {
+    const double any = std::numeric_limits<double>::infinity();
+    return {any, any, any, any};
+  }
 };
 
 /// Ground reaction on one foot.

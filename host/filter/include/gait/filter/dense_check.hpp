@@ -18,6 +18,10 @@ namespace gait::filter {
 /// The firmware plays positions quantised to 1/16 servo unit (0.018°); through a 0.18 m leg that moves a
 /// sole by about 0.06 mm. A "sole on the ground" may be off by this much.
 constexpr double kGroundToleranceM = 0.5e-3;
+/// How far a trailing sole may creep in double support. The optimiser holds it still at its collocation
+/// points only; between them the two legs' splines are not an exact closed chain, and the servos'
+/// compliance takes up the difference (AX-12A: one servo unit, 0.29°, of play is a few tenths of a mm).
+constexpr double kTrailingSoleDriftM = 1e-3;
 /// The dense check's sampling rate: 1 kHz resolves the 8 ms control tick eight times over.
 constexpr double kDenseCheckRateHz = 1000.0;
 
@@ -72,16 +76,23 @@ struct DenseCheck {
 
   // Time series at the check rate, for the plots.
   std::vector<double> time_s;
-  std::vector<int> support;                    ///< 0 right, 1 left
+  std::vector<int> support;                    ///< dynamics::Support: 0 right, 1 left, 2 double
   std::vector<std::vector<double>> torque_nm;  ///< [joint][sample]
   std::vector<std::vector<double>> q_rad, q_ref_rad;
-  std::vector<double> zmp_x_m, zmp_y_m;        ///< in the stance sole's frame
-  std::vector<double> normal_force_n, tangential_force_n;
+  std::vector<double> zmp_x_m, zmp_y_m;        ///< in the stance (double support: the leading) sole's frame
+  std::vector<double> normal_force_n, tangential_force_n;  ///< both feet's sum in double support
+  /// In double support: the trailing sole's centre in the leading sole's frame (NaN otherwise), for
+  /// drawing the support polygon.
+  std::vector<double> trailing_x_m, trailing_y_m, trailing_yaw_rad;
 };
 
-/// Samples [0, stride_s) at rate_hz plus the mid-step instants. `disagreement` (optional) receives, per
-/// sample, the interpolator disagreement of a TablePlayer; `reference` (optional) gives the RMS deviation.
-DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, const StateFn& state,
+/// Samples [0, stride_s) at rate_hz plus the swing's middle instants (clearance) and the step ends
+/// (touchdown). In single support the ZMP must lie inside the stance sole; in double support (steps of
+/// step_s beginning with double_support_s of it) inside the convex hull of both soles, and the trailing
+/// sole must not move. `disagreement` (optional) receives, per sample, the interpolator disagreement of a
+/// TablePlayer; `reference` (optional) gives the RMS deviation.
+DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, double step_s, double double_support_s,
+                      const StateFn& state,
                       const StateFn& reference = {}, const std::function<double()>& disagreement = {},
                       double rate_hz = kDenseCheckRateHz);
 

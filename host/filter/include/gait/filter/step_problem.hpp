@@ -25,6 +25,16 @@
 /// points (the same argument). Equalities: q(T) = E q(0), q̇(T) = E q̇(0), and the swing sole flat on the
 /// ground at t = 0 (at t = T this then follows from the mirror map).
 ///
+/// With a double-support phase S (StepConfig::double_support_s) the step begins on both feet: on [0, S]
+/// the points use contactInverseDynamics' double support (the least-|Γ|² wrench split); the normal
+/// force row bounds both feet's sum, each foot gets its friction row, a load row (the split may not pull)
+/// and four centre-of-pressure rows inside its own shrunk sole, which keeps the ZMP inside the hull of
+/// both (paper (v)); the trailing sole has no height rows but equalities that hold it at its t = 0
+/// placement (height, tilt, x, y, yaw) at M = 3 + (knots inside (0, S)) points spread over (0, S]:
+/// as many as make its first-order deviation, a C2 piecewise cubic, vanish, and no more (further
+/// points repeat those rows, and SLSQP stalls on nearly dependent equalities). S and the swing's middle
+/// (S + T)/2 are added to the collocation points.
+///
 /// Gradients are exact: forward-mode AutoDiff through contactInverseDynamics in (q, q̇, q̈) of the 12 leg
 /// joints (36 directions), chained with the B-spline basis. Evaluating at a new x fills a cache that the
 /// cost and constraint callbacks share; every buffer is sized in the constructor.
@@ -86,6 +96,13 @@ struct StepConfig {
   double swing_height_margin_m = 0.0;
   /// Sideways gap kept between the swing sole and the stance sole (the hips are only 77 mm apart).
   double foot_gap_m = 0.004;
+  /// S: each step begins with both soles on the ground for this long (the leading sole just landed,
+  /// the trailing one not yet lifted), then the trailing sole swings for T − S. 0 (the default): the
+  /// paper's instantaneous double support. In [0, S] the trailing sole is held at its t = 0 placement
+  /// (equalities at the collocation points there), the wrench is split between the feet as
+  /// contactInverseDynamics does (least |Γ|²), and each foot's centre of pressure stays inside its own
+  /// sole shrunk by the ZMP margin, so the ZMP stays inside their convex hull (paper (v)).
+  double double_support_s = 0.0;
   /// Weight w_s of the acceleration regulariser (see the file comment); 0 disables it. A small value
   /// (1e-5) smooths the torque between collocation points at a negligible tracking cost.
   double smoothing_weight = 0.0;
@@ -109,6 +126,8 @@ enum class ConstraintKind {
   kPeriodicVelocity,  ///< q̇(T) − E q̇(0) (rad/s)
   kSwingOnGround,     ///< swing sole height at t = 0 (m)
   kSwingFlat,         ///< swing sole tilt component at t = 0 (rad)
+  kFootLoad,          ///< −F_n of one foot in double support: the split may not pull on the ground (N)
+  kTrailingSoleFixed, ///< trailing sole's move from its t = 0 placement in double support (m, rad)
 };
 const char* constraintKindName(ConstraintKind kind);
 
@@ -160,12 +179,16 @@ class StepProblem {
   /// The full joint state (model order) at time t for variables x.
   void jointState(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const;
 
-  /// Times of the collocation points.
+  /// Times of the collocation points: N uniform ones, then (with a double-support phase) its end S and
+  /// the swing's middle (S + T)/2 where they are not on that grid, in increasing order.
   const std::vector<double>& collocationTimes() const { return times_; }
+  /// Whether collocation point i lies in the double-support phase.
+  bool inDoubleSupport(int i) const { return double_support_[i] != 0; }
 
  private:
   struct AutoDiffState;  // the AutoDiff model and scratch, kept out of this header
   void evaluate(const double* x);
+  void chainPointRow(int point_row, double sign, double* out) const;
 
   dynamics::Biped biped_;
   StepConfig config_;
@@ -173,9 +196,15 @@ class StepProblem {
   std::array<int, kLegJointCount> leg_model_index_{};
   double weight_n_ = 0.0;
   std::vector<double> times_;
+  std::vector<char> double_support_;     // per collocation point
+  int mid_swing_point_ = 0;              // the point at the swing's middle (clearance)
   std::vector<BasisSample> basis_;       // at each collocation time
   std::vector<double> lower_, upper_;
   std::vector<ConstraintInfo> inequality_info_, equality_info_;
+  // Where each point-derived row comes from: point · rows_per_point + its row in the point. The
+  // inequalities' are first in inequality_info_ (the linear velocity rows follow), the equalities'
+  // follow the 24 periodicity rows.
+  std::vector<int> inequality_rows_, equality_rows_;
   // Cost: J = Σ_j c_jᵀ Q c_j − 2 b_jᵀ c_j + r_j, Q = G + w_s T⁴ R.
   std::vector<double> gram_, quad_;                 // K × K, row-major: G and Q
   std::vector<double> linear_;                      // 12 × K: b_j

@@ -14,19 +14,21 @@
 ///     to Q4 (1/16 servo unit);
 ///  3. at t = 0 and t = D/2 both soles are flat on the ground, as the filter's step ends are: the swing
 ///     sole within the dense check's touchdown height and tilt (CheckLimits defaults) of the stance sole.
+///  4. the trailing (left) sole leaves the ground within the step. The step's double-support phase S
+///     ends at the last key up to which that sole still stands where it stood at t = 0, measured every
+///     millisecond: within the dense check's touchdown height (kGroundToleranceM) and drift bound
+///     (kTrailingSoleDriftM). The filter puts a key where its phase ends (writeStrideTable()), and a
+///     filter step without one swings the sole before its second key.
 /// Then
 ///
-///     support(t) = right  if (t mod D) <  D/2
-///                  left   if (t mod D) >= D/2
+///     support(t) = double  if (t mod D/2) <= S
+///                  right   if (t mod D) <  D/2, otherwise
+///                  left    if (t mod D) >= D/2, otherwise
 ///
-/// (strideSupport() with no double-support phase), so t = D, the seam, is the right-stance start of the
-/// next stride. Any other table has no planned
-/// support. In particular a `--kinematic` table: the built-in walk is left-right symmetric by
+/// (strideSupport()), so t = D, the seam, is the start of the next stride. Any other table has no
+/// planned support. In particular a `--kinematic` table: the built-in walk is left-right symmetric by
 /// construction and passes 2, but its stride starts at the human's right heel strike, where the landing
-/// foot is not flat, so it fails 3. And
-///  4. the trailing (left) sole has left its t = 0 pose by the second key, as the filter's swing does.
-///     The filter plans no double-support phase yet, so `double` is never reported; when it does, the
-///     table will have to record the phase's length, which the key layout cannot show.
+/// foot is not flat, so it fails 3.
 
 #include <cstdint>
 #include <string>
@@ -47,14 +49,17 @@ class StrideSupport {
   bool planned() const { return planned_; }
   /// When !planned(): which condition failed, for people ("its second half is not the mirror ...").
   const std::string& why_unplanned() const { return why_unplanned_; }
-  /// "right" or "left" at table time t_us (modulo the duration), "none" for an unplanned table.
+  /// "double", "right" or "left" at table time t_us (modulo the duration), "none" for an unplanned table.
   const char* at(std::uint32_t t_us) const;
+  /// The double-support phase that begins each step (0: none), as the table shows it (see 4 above).
+  std::uint32_t double_support_us() const { return double_support_us_; }
 
  private:
   bool planned_ = false;
   std::string why_unplanned_;
   std::uint32_t duration_us_ = 0;
   std::uint32_t step_us_ = 0;
+  std::uint32_t double_support_us_ = 0;
 };
 
 }  // namespace gait::filter

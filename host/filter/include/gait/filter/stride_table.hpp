@@ -2,7 +2,8 @@
 /// \file
 /// From the filtered step to what the firmware plays, and back:
 /// - the stride: the right-stance step q(t) on [0, T), then its mirror E q(t − T) on [T, 2T);
-/// - the table: one key at every B-spline knot of both steps. Between two knots each joint is one cubic,
+/// - the table: one key at every B-spline knot of both steps (and at the end of a double-support phase,
+///   which splits a span without changing it). Between two keys each joint is one cubic,
 ///   and the firmware's Hermite segment through the knots' positions and velocities is that same cubic,
 ///   so the table is the filtered trajectory up to quantisation (positions Q4, velocities Q2);
 /// - TablePlayer: the joint state of a table at any time, positions from gt_interp_sample (the firmware's
@@ -23,9 +24,10 @@ namespace gait::filter {
 /// for a joint without one).
 std::vector<int> mirrorIndex(const dynamics::Model& model);
 
-/// The support phase at stride time t (taken modulo the stride 2T) of the filter's stride of steps T:
-/// right single support on [0, T), left on [T, 2T). The filter plans no double-support phase yet.
-dynamics::Support strideSupport(double t_s, double step_s);
+/// The support phase at stride time t (taken modulo the stride 2T) of the filter's stride of steps T
+/// with double-support phases of S: double support on [0, S], right single support on (S, T), double on
+/// [T, T + S], left on (T + S, 2T). With S = 0: right on [0, T), left on [T, 2T).
+dynamics::Support strideSupport(double t_s, double step_s, double double_support_s = 0.0);
 
 /// The filtered stride at stride time t in [0, 2T]: q, q̇, q̈ in model order, and the support.
 dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
