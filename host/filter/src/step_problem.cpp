@@ -18,7 +18,7 @@ using AD = Eigen::AutoDiffScalar<Derivs>;
 // Rows of one collocation point (see the file comment of step_problem.hpp).
 constexpr int kRowNormal = 0;
 constexpr int kRowFriction = 1;
-constexpr int kRowTorque = 2;  // 2 rows per joint: +Γ, −Γ
+constexpr int kRowTorque = 2;  // 1 row per joint: Γ² ≤ limit²
 constexpr int kSoleCorners = 4;
 // The corner signs (x, y) of the sole rectangle.
 constexpr std::array<std::array<double, 2>, kSoleCorners> kCornerSign = {{{1, 1}, {1, -1}, {-1, 1}, {-1, -1}}};
@@ -81,7 +81,7 @@ struct StepProblem::AutoDiffState {
 
 namespace {
 // Rows of a point, computed at every point, each point's constraints a subset (see the constructor):
-// normal force, friction (right sole), 2 per joint; the centre of pressure inside the shrunk sole, 4 for
+// normal force, friction (right sole), 1 per joint; the centre of pressure inside the shrunk sole, 4 for
 // the right sole (in single support: the ZMP) and 4 for the left (double support); 4 swing-sole heights,
 // 4 foot gaps; double support's left friction and both feet's load; then the left sole's placement:
 // height, two tilt components, x, y and the yaw component R(1,0) (equalities: the first 3 at t = 0, all
@@ -89,7 +89,7 @@ namespace {
 constexpr int kDoubleSupportRows = 3;  // left friction, right load, left load
 constexpr int kSolePlacementRows = 6;
 constexpr int kEqualityPointRows = 3;  // at t = 0: height and tilt
-int rowZmp(int nj) { return kRowTorque + 2 * nj; }
+int rowZmp(int nj) { return kRowTorque + nj; }
 int rowHeight(int nj) { return rowZmp(nj) + 2 * kSoleCorners; }
 int rowGap(int nj) { return rowHeight(nj) + kSoleCorners; }
 int rowDoubleSupport(int nj) { return rowGap(nj) + kSoleCorners; }
@@ -181,7 +181,10 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
 
   // Inequality rows: each point's, then the linear velocity rows.
   rows_per_point_ = pointRows(nj);
-  const double torque_scale = config.torque_max_nm;
+  // Γ² ≤ Γ_lim² in units of Γ_max²: one row per joint instead of +Γ and −Γ. Half the torque rows make
+  // SLSQP's least-squares subproblem, most of the solve's time, a third cheaper; the row's gradient
+  // vanishes only at Γ = 0, far from the limit.
+  const double torque_scale = config.torque_max_nm * config.torque_max_nm;
   const auto point_row = [&](int i, int local, ConstraintKind kind, int joint, double scale, const char* unit) {
     inequality_info_.push_back({kind, joint, times_[i], scale, unit});
     inequality_rows_.push_back(i * rows_per_point_ + local);
@@ -192,8 +195,7 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
     point_row(i, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
     for (int j = 0; j < kLegJointCount; ++j) {
       const int m = leg_model_index_[j];
-      point_row(i, kRowTorque + 2 * m, ConstraintKind::kTorque, m, torque_scale, "N·m");
-      point_row(i, kRowTorque + 2 * m + 1, ConstraintKind::kTorque, m, torque_scale, "N·m");
+      point_row(i, kRowTorque + m, ConstraintKind::kTorque, m, torque_scale, "(N·m)² (Γ²−Γlim²)");
     }
     for (int c = 0; c < (both_feet ? 2 : 1) * kSoleCorners; ++c)
       point_row(i, rowZmp(nj) + c, ConstraintKind::kZmp, -1, kLengthScaleM, "m");
@@ -351,8 +353,8 @@ void StepProblem::evaluate(const double* x) {
     store(kRowNormal, (AD(f_min) - w[2] - w_left[2]) / weight_n_);
     store(kRowFriction, friction_row(w));
     for (int m = 0; m < nj; ++m) {
-      store(kRowTorque + 2 * m, (sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
-      store(kRowTorque + 2 * m + 1, (-sol.tau_nm[m] - torque_limit) / config_.torque_max_nm);
+      store(kRowTorque + m, (sol.tau_nm[m] * sol.tau_nm[m] - torque_limit * torque_limit) /
+                                (config_.torque_max_nm * config_.torque_max_nm));
     }
     const int rz = rowZmp(nj);
     store_pressure_centre(rz, w[2], w[3], w[4]);

@@ -14,10 +14,11 @@
 /// strictly convex); StepConfig::smoothing_weight documents when to use it.
 ///
 /// Constraints at N collocation points t_i = i·T/(N−1), from contactInverseDynamics with the right sole
-/// flat at the world origin (which is constraint (iii)): normal force ≥ F_min; |F_t|² ≤ μ²F_n²; |Γ_j| ≤
-/// Γ_max(1 − margin) for the 12 leg joints (the paper's Γmax ∈ R¹²; the fixed arms need a few per cent
-/// of Γ_max, which the dense check verifies, and their 12 rows per collocation point would slow SLSQP's
-/// subproblem by a quarter); the ZMP inside the stance sole shrunk by the margin (as moments:
+/// flat at the world origin (which is constraint (iii)): normal force ≥ F_min; |F_t|² ≤ μ²F_n²; Γ_j² ≤
+/// (Γ_max(1 − margin))² for the 12 leg joints (the paper's Γmax ∈ R¹²; one row per joint rather than
+/// two for ±Γ, because SLSQP's subproblem grows with the rows; the fixed arms need a few per cent of
+/// Γ_max, which the dense check verifies, and their 6 rows per point would slow that subproblem by a
+/// seventh); the ZMP inside the stance sole shrunk by the margin (as moments:
 /// −M_y ≤ x_max F_z etc., which is the ZMP bound for F_z > 0 and stays smooth when F_z is not); the four
 /// corners of the swing sole above the ground (and at least the clearance at mid-step); the swing sole
 /// clear of the stance sole sideways. Linear: the joint velocity limits on the velocity control points
@@ -117,7 +118,7 @@ using ReferenceFn = std::function<double(int leg_joint, double t_s)>;
 enum class ConstraintKind {
   kNormalForce,    ///< F_min − F_n (N)
   kFriction,       ///< (|F_t|² − μ²F_n²) / (m g) (N)
-  kTorque,         ///< |Γ| − Γ_max(1 − margin) (N·m)
+  kTorque,         ///< Γ² − (Γ_max(1 − margin))² ((N·m)²)
   kZmp,            ///< ZMP beyond the shrunk sole, times F_z / (m g) (m)
   kSwingHeight,    ///< required height − swing sole corner height (m)
   kFootGap,        ///< required gap − swing sole corner's lateral distance from the stance sole (m)
