@@ -226,14 +226,13 @@ Vector6<Scalar> singleSupportNewtonEuler(const BipedTpl<Scalar>& biped, ContactD
     const int c = cd.stance_path[k - 1], p = cd.stance_path[k];
     const BodyTpl<Scalar>& joint = model.bodies[c];
     const int j = joint_of(joint);
-    Vector6<Scalar> joint_velocity;
-    joint_velocity.template head<3>().setZero();
-    joint_velocity.template tail<3>() = joint.axis * qd_b[j];
-    Vector6<Scalar> joint_acceleration = motionCross(data.v[c], joint_velocity);
-    joint_acceleration.template tail<3>() += joint.axis * qdd_b[j];
     withRotationKind(joint.rotation_kind, [&](auto kind) {
       constexpr RotationKind K = decltype(kind)::value;
-      data.v[p] = data.liMi[c].template actMotion<K>(Vector6<Scalar>(data.v[c] - joint_velocity));
+      Vector6<Scalar> joint_acceleration = crossJointMotion<K>(data.v[c], joint.axis, qd_b[j]);
+      addJointMotion<K>(joint_acceleration, joint.axis, qdd_b[j]);
+      Vector6<Scalar> v_c = data.v[c];  // less the joint's motion: p's velocity in c's frame
+      addJointMotion<K>(v_c, joint.axis, Scalar(-qd_b[j]));
+      data.v[p] = data.liMi[c].template actMotion<K>(v_c);
       data.a[p] = data.liMi[c].template actMotion<K>(Vector6<Scalar>(data.a[c] - joint_acceleration));
       data.oMi[p] = data.oMi[c].template composeInverse<K>(data.liMi[c]);
     });
@@ -244,16 +243,11 @@ Vector6<Scalar> singleSupportNewtonEuler(const BipedTpl<Scalar>& biped, ContactD
     if (cd.on_stance_path[i]) continue;
     const BodyTpl<Scalar>& body = model.bodies[i];
     const int j = joint_of(body);
-    Vector6<Scalar> joint_velocity;
-    joint_velocity.template head<3>().setZero();
-    joint_velocity.template tail<3>() = body.axis * qd_b[j];
     withRotationKind(body.rotation_kind, [&](auto kind) {
       constexpr RotationKind K = decltype(kind)::value;
-      data.v[i] = data.liMi[i].template actInvMotion<K>(data.v[body.parent]) + joint_velocity;
-      data.a[i] = data.liMi[i].template actInvMotion<K>(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
+      jointMotionStep<K>(model, data, static_cast<std::size_t>(i), qd_b[j], qdd_b[j]);
       data.oMi[i] = data.oMi[body.parent].template compose<K>(data.liMi[i]);
     });
-    data.a[i].template tail<3>() += body.axis * qdd_b[j];
     body_force(i);
   }
   // Backward: the off-path subtrees into their parents, then down the stance leg to the foot.

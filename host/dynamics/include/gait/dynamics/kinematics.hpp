@@ -30,6 +30,21 @@ void forwardKinematics(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, con
   }
 }
 
+namespace detail {
+/// One body's step of the forward motion pass: its velocity and acceleration (body frame) from its
+/// parent's, across its revolute joint at rate qd and acceleration qdd. K: the kind of the body's
+/// placement rotation (withRotationKind).
+template <RotationKind K, typename Scalar>
+GAIT_DYNAMICS_INLINE void jointMotionStep(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, std::size_t i,
+                                          const Scalar& qd, const Scalar& qdd) {
+  const BodyTpl<Scalar>& body = model.bodies[i];
+  data.v[i] = data.liMi[i].template actInvMotion<K>(data.v[body.parent]);
+  addJointMotion<K>(data.v[i], body.axis, qd);
+  data.a[i] = data.liMi[i].template actInvMotion<K>(data.a[body.parent]) + crossJointMotion<K>(data.v[i], body.axis, qd);
+  addJointMotion<K>(data.a[i], body.axis, qdd);
+}
+}  // namespace detail
+
 /// Body velocities data.v and body accelerations data.a (no gravity) for (v, a), on the placements
 /// already in data (a forwardKinematics of q before).
 template <typename Scalar>
@@ -40,12 +55,9 @@ void motionPass(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data, const Vect
   data.a[0] = a.template head<6>();
   for (std::size_t i = 1; i < model.bodies.size(); ++i) {
     const BodyTpl<Scalar>& body = model.bodies[i];
-    Vector6<Scalar> joint_velocity;
-    joint_velocity.template head<3>().setZero();
-    joint_velocity.template tail<3>() = body.axis * v[body.idx_v];
-    data.v[i] = data.liMi[i].actInvMotion(data.v[body.parent]) + joint_velocity;
-    data.a[i] = data.liMi[i].actInvMotion(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
-    data.a[i].template tail<3>() += body.axis * a[body.idx_v];
+    withRotationKind(body.rotation_kind, [&](auto kind) {
+      detail::jointMotionStep<decltype(kind)::value>(model, data, i, v[body.idx_v], a[body.idx_v]);
+    });
   }
 }
 

@@ -23,15 +23,9 @@ const VectorX<Scalar>& rneaFromPlacements(const ModelTpl<Scalar>& model, DataTpl
   // The motion pass of kinematics.hpp (motionPass), fused with the forces so that RNEA walks the tree once.
   for (std::size_t i = 1; i < n; ++i) {
     const BodyTpl<Scalar>& body = model.bodies[i];
-    Vector6<Scalar> joint_velocity;
-    joint_velocity.template head<3>().setZero();
-    joint_velocity.template tail<3>() = body.axis * v[body.idx_v];
     withRotationKind(body.rotation_kind, [&](auto kind) {
-      constexpr RotationKind K = decltype(kind)::value;
-      data.v[i] = data.liMi[i].template actInvMotion<K>(data.v[body.parent]) + joint_velocity;
-      data.a[i] = data.liMi[i].template actInvMotion<K>(data.a[body.parent]) + motionCross(data.v[i], joint_velocity);
+      jointMotionStep<decltype(kind)::value>(model, data, i, v[body.idx_v], a[body.idx_v]);
     });
-    data.a[i].template tail<3>() += body.axis * a[body.idx_v];
     data.f[i] = body.inertia * data.a[i] + forceCross(data.v[i], Vector6<Scalar>(body.inertia * data.v[i]));
   }
   // Backward pass: each joint takes its subtree's force; the joint torque is its axis component.

@@ -267,6 +267,43 @@ template <typename Scalar> GAIT_DYNAMICS_INLINE Vector6<Scalar> forceCross(const
   return r;
 }
 
+/// m += [0; axis · rate], the motion of a revolute joint (axis in the body frame). For an elementary
+/// rotation (K ≠ kGeneral, axis = ±e_a) only entry a of the angular part changes: the products with the
+/// axis's zeros are skipped, the values are the same.
+template <RotationKind K, typename Scalar>
+GAIT_DYNAMICS_INLINE void addJointMotion(Vector6<Scalar>& m, const Vector3<Scalar>& axis, const Scalar& rate) {
+  if constexpr (K == RotationKind::kGeneral) {
+    m.template tail<3>() += axis * rate;
+  } else {
+    constexpr int a = detail::kFixedAxis<K>;
+    m[3 + a] += axis[a] * rate;
+  }
+}
+
+/// v x [0; axis · rate]: the spatial cross product with a revolute joint's motion, for an elementary
+/// rotation as the permutation it is (x × r e_a has entries x[c] r at b and −x[b] r at c).
+template <RotationKind K, typename Scalar>
+GAIT_DYNAMICS_INLINE Vector6<Scalar> crossJointMotion(const Vector6<Scalar>& v, const Vector3<Scalar>& axis,
+                                                      const Scalar& rate) {
+  if constexpr (K == RotationKind::kGeneral) {
+    Vector6<Scalar> joint_motion;
+    joint_motion.template head<3>().setZero();
+    joint_motion.template tail<3>() = axis * rate;
+    return motionCross(v, joint_motion);
+  } else {
+    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
+    const Scalar signed_rate = axis[a] * rate;
+    Vector6<Scalar> r;
+    r[a] = Scalar(0);
+    r[b] = v[c] * signed_rate;
+    r[c] = -(v[b] * signed_rate);
+    r[3 + a] = Scalar(0);
+    r[3 + b] = v[3 + c] * signed_rate;
+    r[3 + c] = -(v[3 + b] * signed_rate);
+    return r;
+  }
+}
+
 /// Spatial inertia of a rigid body in some frame: mass, centre of mass, rotational inertia about the COM.
 template <typename Scalar> struct InertiaTpl {
   Scalar mass_kg = Scalar(0);
