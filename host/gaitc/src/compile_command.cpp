@@ -197,6 +197,9 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
   print_output_and_motion(output_path, motion);
   std::printf("stride   %.3f s: two steps of %.3f s (human step %.3f s, Froude-similar %.3f s)\n",
               2.0 * result.final_config.step_s, result.final_config.step_s, result.human_step_s, result.froude_step_s);
+  if (result.final_config.double_support_s > 0.0)
+    std::printf("support  each step begins with %.3f s on both feet, then %.3f s on one\n",
+                result.final_config.double_support_s, result.final_config.step_s - result.final_config.double_support_s);
   std::printf("filter   %d variables, %d collocation points, %d iterations, %.2f s (%s)\n",
               gait::filter::kLegJointCount * result.final_config.control_points, result.final_config.collocation_points,
               result.total_evaluations, result.total_solve_time_s, result.solution.status.c_str());
