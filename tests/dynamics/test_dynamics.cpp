@@ -1,10 +1,8 @@
 // gait_dynamics on its own terms: second routes to the same quantities, physical checks of the contact
 // dynamics, exact derivatives against finite differences, no heap allocation, and bad-input errors.
 #include <algorithm>
-#include <atomic>
 #include <cstdlib>
 #include <fstream>
-#include <new>
 #include <random>
 #include <sstream>
 #include <string>
@@ -18,20 +16,7 @@
 #include "gait/dynamics/crba.hpp"
 #include "gait/dynamics/rnea.hpp"
 
-// ---- heap-allocation counter: every operator new in this binary is counted while counting is on.
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// noinline: inlined into call sites, GCC would flag free() of a new'd pointer (-Wmismatched-new-delete).
-__attribute__((noinline)) void* operator new(std::size_t size) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "../common/allocation_counter.hpp"  // this binary's operator new counts
 
 namespace gd = gait::dynamics;
 using Eigen::VectorXd;
@@ -395,25 +380,18 @@ TEST_F(Dynamics, HotPathDoesNotAllocate) {
   crouch(qd_b, kCrouchRate_rad_s);
   crouch(qdd_b, kCrouchAccel_rad_s2);
   const gd::SE3 stance = soleAtOrigin();
-  // The counter must see a deliberate allocation, or a zero below would prove nothing.
-  g_allocations = 0;
-  g_count_allocations = true;
-  ::operator delete(::operator new(sizeof(double)));  // a direct call, which the compiler may not elide
-  g_count_allocations = false;
-  ASSERT_EQ(g_allocations.load(), 1);
-  g_allocations = 0;
-  g_count_allocations = true;
-  gd::rnea(model(), data, q, v, a);
-  gd::crba(model(), data, q);
-  gd::centerOfMassJacobian(model(), data, q);
-  gd::forwardKinematics(model(), data, q, v, a);
-  gd::frameJacobianWorldAligned(model(), data, biped_.right_sole, J);
-  gd::frameClassicalAccelerationWorldAligned(model(), data, biped_.left_sole);
-  gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, stance, q_b, qd_b, qdd_b);
-  gd::contactInverseDynamics(biped_, cd, gd::Support::kLeft, stance, q_b, qd_b, qdd_b);
-  gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, stance, q_b, qd_b, qdd_b);
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const long allocations = gait_test::allocations_during([&] {
+    gd::rnea(model(), data, q, v, a);
+    gd::crba(model(), data, q);
+    gd::centerOfMassJacobian(model(), data, q);
+    gd::forwardKinematics(model(), data, q, v, a);
+    gd::frameJacobianWorldAligned(model(), data, biped_.right_sole, J);
+    gd::frameClassicalAccelerationWorldAligned(model(), data, biped_.left_sole);
+    gd::contactInverseDynamics(biped_, cd, gd::Support::kRight, stance, q_b, qd_b, qdd_b);
+    gd::contactInverseDynamics(biped_, cd, gd::Support::kLeft, stance, q_b, qd_b, qdd_b);
+    gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, stance, q_b, qd_b, qdd_b);
+  });
+  EXPECT_EQ(allocations, 0);  // -1: the counter saw no deliberate allocation
 }
 
 // ---- bad URDFs

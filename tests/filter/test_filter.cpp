@@ -14,6 +14,8 @@
 #include "gait/motion/builtin_walk.hpp"
 #include "gait/robot/robot.hpp"
 
+#include "../common/allocation_counter.hpp"  // this binary's operator new counts
+
 namespace {
 
 using namespace gait;
@@ -116,6 +118,29 @@ TEST(StepProblem, DoubleSupportGradientsMatchFiniteDifferences) {
   const auto [worst_ineq, worst_eq] = jacobianErrors(config);
   EXPECT_LT(worst_ineq, 1e-5);
   EXPECT_LT(worst_eq, 1e-5);
+}
+
+// Protects the rule that the optimiser's inner loop allocates nothing: a new iterate's cost, constraints
+// and Jacobians (AutoDiff through the contact dynamics, single and double support) touch no heap.
+TEST(StepProblem, EvaluationAllocatesNothing) {
+  const Inputs& in = inputs();
+  for (const double double_support_s : {0.0, 0.2}) {
+    filter::StepConfig config;
+    config.double_support_s = double_support_s;
+    const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
+    filter::StepProblem problem(in.biped, config, reference.stepFunction());
+    std::vector<double> x = problem.referenceFit();
+    const int n = problem.variable_count(), mi = problem.inequality_count(), me = problem.equality_count();
+    std::vector<double> grad(n), g(mi), jg(static_cast<std::size_t>(mi) * n), h(me), jh(static_cast<std::size_t>(me) * n);
+    x[0] += 0.01;  // a new iterate: the evaluation cache must refill
+    const long allocations = gait_test::allocations_during([&] {
+      problem.cost(x.data(), grad.data());
+      problem.inequalities(x.data(), g.data(), jg.data());
+      problem.equalities(x.data(), h.data(), jh.data());
+      problem.maxViolation(x.data());
+    });
+    EXPECT_EQ(allocations, 0) << "double support " << double_support_s << " s (-1: the counter saw nothing)";
+  }
 }
 
 // Protects the acceptance criterion: the filtered built-in walk passes every constraint of the dense
