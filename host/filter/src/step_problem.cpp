@@ -85,7 +85,7 @@ namespace {
 // the right sole (in single support: the ZMP) and 4 for the left (double support); 4 swing-sole heights,
 // 4 foot gaps; double support's left friction and both feet's load; then the left sole's placement:
 // height, two tilt components, x, y and the yaw component R(1,0) (equalities: the first 3 at t = 0, all
-// 6 at the other double-support points).
+// 6 at the points that hold the trailing sole).
 constexpr int kDoubleSupportRows = 3;  // left friction, right load, left load
 constexpr int kSolePlacementRows = 6;
 constexpr int kEqualityPointRows = 3;  // at t = 0: height and tilt
