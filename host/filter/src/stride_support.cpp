@@ -87,9 +87,8 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
                   t_us * 1e-6, 1e3 * height_m, deg_from_rad(tilt_rad));
   }
   // 4. The trailing (left) sole leaves the ground within the step: a filter step may begin with a
-  // double-support phase, which lasts while that sole stands where it stood at t = 0 (within the dense
-  // check's ground tolerance and drift bound). Shorter than a control tick, the phase is none: the
-  // firmware could not play it.
+  // double-support phase, during which that sole stands where it stood at t = 0 (within the dense
+  // check's ground tolerance and drift bound).
   const auto left_in_right = [&](std::uint32_t t_us) {
     player.state(t_us, q_first.data(), qd.data(), qdd.data());
     q.tail(nj) = Eigen::Map<const Eigen::VectorXd>(q_first.data(), nj);
