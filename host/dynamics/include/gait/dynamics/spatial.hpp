@@ -81,33 +81,35 @@ template <RotationKind K> constexpr int kTurnedB = (kFixedAxis<K> + 1) % 3;
 template <RotationKind K> constexpr int kTurnedC = (kFixedAxis<K> + 2) % 3;
 }  // namespace detail
 
+namespace detail {
+/// r * x, or r^T * x if Transposed, for a rotation of kind K: for an elementary one only the 2x2 block
+/// that turns (entry (i, j) of r^T read as r(j, i); the same products, in the same order).
+template <RotationKind K, bool Transposed, typename Scalar, typename Vec>
+GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateKind(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
+  if constexpr (K == RotationKind::kGeneral) {
+    if constexpr (Transposed) return gait::dynamics::rotateTransposed(r, x);
+    else return gait::dynamics::rotate(r, x);
+  } else {
+    constexpr int a = kFixedAxis<K>, b = kTurnedB<K>, c = kTurnedC<K>;
+    const auto entry = [&r](int i, int j) -> const Scalar& { return Transposed ? r(j, i) : r(i, j); };
+    Vector3<Scalar> y;
+    y[a] = x[a];
+    y[b] = entry(b, b) * x[b] + entry(b, c) * x[c];
+    y[c] = entry(c, b) * x[b] + entry(c, c) * x[c];
+    return y;
+  }
+}
+}  // namespace detail
+
 /// r * x for a rotation of kind K.
 template <RotationKind K, typename Scalar, typename Vec>
 GAIT_DYNAMICS_INLINE Vector3<Scalar> rotate(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
-  if constexpr (K == RotationKind::kGeneral) {
-    return rotate(r, x);
-  } else {
-    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
-    Vector3<Scalar> y;
-    y[a] = x[a];
-    y[b] = r(b, b) * x[b] + r(b, c) * x[c];
-    y[c] = r(c, b) * x[b] + r(c, c) * x[c];
-    return y;
-  }
+  return detail::rotateKind<K, false>(r, x);
 }
 /// r^T * x for a rotation of kind K.
 template <RotationKind K, typename Scalar, typename Vec>
 GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateTransposed(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
-  if constexpr (K == RotationKind::kGeneral) {
-    return rotateTransposed(r, x);
-  } else {
-    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
-    Vector3<Scalar> y;
-    y[a] = x[a];
-    y[b] = r(b, b) * x[b] + r(c, b) * x[c];
-    y[c] = r(b, c) * x[b] + r(c, c) * x[c];
-    return y;
-  }
+  return detail::rotateKind<K, true>(r, x);
 }
 /// l * r for a rotation r of kind K (l any).
 template <RotationKind K, typename Scalar>
