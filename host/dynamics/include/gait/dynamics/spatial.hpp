@@ -111,37 +111,35 @@ template <RotationKind K, typename Scalar, typename Vec>
 GAIT_DYNAMICS_INLINE Vector3<Scalar> rotateTransposed(const Matrix3<Scalar>& r, const Eigen::MatrixBase<Vec>& x) {
   return detail::rotateKind<K, true>(r, x);
 }
+namespace detail {
+/// l * r, or l * r^T if Transposed, for a rotation r of kind K (l any): for an elementary r only the two
+/// columns it turns (entry (i, j) of r^T read as r(j, i); the same products, in the same order).
+template <RotationKind K, bool Transposed, typename Scalar>
+GAIT_DYNAMICS_INLINE Matrix3<Scalar> composeKind(const Matrix3<Scalar>& l, const Matrix3<Scalar>& r) {
+  Matrix3<Scalar> lr;
+  if constexpr (K == RotationKind::kGeneral) {
+    if constexpr (Transposed) lr.noalias() = l.lazyProduct(r.transpose());
+    else lr.noalias() = l.lazyProduct(r);
+  } else {
+    constexpr int a = kFixedAxis<K>, b = kTurnedB<K>, c = kTurnedC<K>;
+    const auto entry = [&r](int i, int j) -> const Scalar& { return Transposed ? r(j, i) : r(i, j); };
+    lr.col(a) = l.col(a);
+    lr.col(b) = l.col(b) * entry(b, b) + l.col(c) * entry(c, b);
+    lr.col(c) = l.col(b) * entry(b, c) + l.col(c) * entry(c, c);
+  }
+  return lr;
+}
+}  // namespace detail
+
 /// l * r for a rotation r of kind K (l any).
 template <RotationKind K, typename Scalar>
 GAIT_DYNAMICS_INLINE Matrix3<Scalar> composeRotation(const Matrix3<Scalar>& l, const Matrix3<Scalar>& r) {
-  if constexpr (K == RotationKind::kGeneral) {
-    Matrix3<Scalar> lr;
-    lr.noalias() = l.lazyProduct(r);
-    return lr;
-  } else {
-    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
-    Matrix3<Scalar> lr;
-    lr.col(a) = l.col(a);
-    lr.col(b) = l.col(b) * r(b, b) + l.col(c) * r(c, b);
-    lr.col(c) = l.col(b) * r(b, c) + l.col(c) * r(c, c);
-    return lr;
-  }
+  return detail::composeKind<K, false>(l, r);
 }
 /// l * r^T for a rotation r of kind K (l any).
 template <RotationKind K, typename Scalar>
 GAIT_DYNAMICS_INLINE Matrix3<Scalar> composeRotationTransposed(const Matrix3<Scalar>& l, const Matrix3<Scalar>& r) {
-  if constexpr (K == RotationKind::kGeneral) {
-    Matrix3<Scalar> lr;
-    lr.noalias() = l.lazyProduct(r.transpose());
-    return lr;
-  } else {
-    constexpr int a = detail::kFixedAxis<K>, b = detail::kTurnedB<K>, c = detail::kTurnedC<K>;
-    Matrix3<Scalar> lr;
-    lr.col(a) = l.col(a);
-    lr.col(b) = l.col(b) * r(b, b) + l.col(c) * r(b, c);
-    lr.col(c) = l.col(b) * r(c, b) + l.col(c) * r(c, c);
-    return lr;
-  }
+  return detail::composeKind<K, true>(l, r);
 }
 
 /// Skew-symmetric matrix: skew(a) * b == a.cross(b).
