@@ -14,7 +14,7 @@ GAIT_STATIC_ASSERT(CT_BALANCE_HIP_ROLL + 2 * BALANCE_GROUPS == CT_TICK_CYCLES_WA
 
 #define READ_PARAMS 2u      /* start address, length */
 #define WRITE_PARAMS_MIN 2u /* start address, at least one byte */
-#define PC_RX_CHUNK 32u
+GAIT_STATIC_ASSERT(CONTROLLER_RX_CHUNK_BYTES <= UINT8_MAX, "rx_length and rx_next index the chunk");
 #define NO_ERROR 0u
 #define GAIN_BYTES 2u /* each balance gain is an i16 */
 
@@ -135,13 +135,15 @@ static void reply(controller_t *c, uint8_t error, const uint8_t *params, uint8_t
   if (length == 0 || board_pc_send(c->reply, length) != length) c->replies_dropped++;
 }
 
-static void handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
+/* Answers one request; true if it was an accepted WRITE of CT_COMMAND, which the tick has yet to act on. */
+static bool handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
   const bool broadcast = packet->id == DXL_BROADCAST_ID;
-  if (!broadcast && packet->id != CT_CONTROLLER_ID) return; /* for someone else */
+  if (!broadcast && packet->id != CT_CONTROLLER_ID) return false; /* for someone else */
   c->packets++;
   uint8_t error = NO_ERROR;
   const uint8_t *data = NULL;
   uint8_t count = 0;
+  bool command = false;
   switch (packet->inst_or_error) {
     case DXL_INST_PING:
       break;
@@ -166,26 +168,32 @@ static void handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
         break;
       }
       error = write_table(app, packet->params[0], &packet->params[1], (uint8_t)(packet->param_count - 1u));
+      command = packet->params[0] == CT_COMMAND && error == NO_ERROR;
       break;
     default:
       error = DXL_ERR_INSTRUCTION;
       break;
   }
   if (!broadcast) reply(c, error, data, count);
+  return command;
 }
 
 void controller_poll(controller_t *c, app_t *app) {
-  uint8_t chunk[PC_RX_CHUNK];
-  size_t n;
-  while ((n = board_pc_receive(chunk, sizeof chunk)) > 0) {
-    uint32_t now = board_micros();
-    if (now - c->last_byte_us > CONTROLLER_BYTE_GAP_US) dxl_parser_reset(&c->parser);
-    c->last_byte_us = now;
-    for (size_t i = 0; i < n; ++i) {
+  for (;;) {
+    if (c->rx_next == c->rx_length) {
+      const size_t n = board_pc_receive(c->rx, sizeof c->rx);
+      if (n == 0) return;
+      const uint32_t now = board_micros();
+      if (now - c->last_byte_us > CONTROLLER_BYTE_GAP_US) dxl_parser_reset(&c->parser);
+      c->last_byte_us = now;
+      c->rx_length = (uint8_t)n;
+      c->rx_next = 0;
+    }
+    while (c->rx_next < c->rx_length) {
       dxl_packet_t packet;
-      dxl_parse_result_t result = dxl_parser_feed(&c->parser, chunk[i], &packet);
+      dxl_parse_result_t result = dxl_parser_feed(&c->parser, c->rx[c->rx_next++], &packet);
       if (result == DXL_PARSE_PACKET) {
-        handle(c, app, &packet);
+        if (handle(c, app, &packet)) return; /* the rest after the tick has acted on the command */
       } else if (result != DXL_PARSE_PENDING) {
         c->bad_packets++;
         /* A servo tells its sender about a corrupted packet addressed to it; so does the controller. */

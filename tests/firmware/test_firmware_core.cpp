@@ -502,6 +502,32 @@ TEST_F(FirmwareCore, ControllerWriteCommandWalksAndStops) {
   EXPECT_EQ(pc.sent[0], status(0));
 }
 
+// Protects the order of a command and the requests after it: a READ that arrives in the same tick as a
+// WRITE of COMMAND, behind it, is answered only once the tick has acted on the command, so the PC reads
+// STOPPING after its STOP was acknowledged, never the WALK before it (the race the SDK test once hit).
+TEST_F(FirmwareCore, ControllerRequestBehindACommandSeesItsEffect) {
+  const auto image = fwtest::make_table({});
+  boot(image, /*autostart=*/false);
+  app_tick(&app, 1);
+  pc_request(CT_CONTROLLER_ID, DXL_INST_WRITE, {CT_COMMAND, CT_COMMAND_WALK});
+  pc_request(CT_CONTROLLER_ID, DXL_INST_READ, {CT_STATE, 1});
+  app_tick(&app, 1);
+  ASSERT_EQ(pc.sent.size(), 1u) << "the READ waits for the next tick";
+  EXPECT_EQ(pc.sent[0], status(0));
+  app_tick(&app, 1);
+  ASSERT_EQ(pc.sent.size(), 2u);
+  EXPECT_EQ(pc.sent[1], status(0, {APP_STATE_WALK}));
+  pc_request(CT_CONTROLLER_ID, DXL_INST_WRITE, {CT_COMMAND, CT_COMMAND_STOP});
+  pc_request(CT_CONTROLLER_ID, DXL_INST_READ, {CT_STATE, 1});
+  pc_request(CT_CONTROLLER_ID, DXL_INST_PING, {});
+  app_tick(&app, 1);
+  app_tick(&app, 1);
+  ASSERT_EQ(pc.sent.size(), 5u);
+  EXPECT_EQ(pc.sent[2], status(0));
+  EXPECT_EQ(pc.sent[3], status(0, {APP_STATE_STOPPING}));
+  EXPECT_EQ(pc.sent[4], status(0)) << "the requests behind the command all answer in the next tick";
+}
+
 // Protects the error answers: read-only or out-of-range fields are Range errors and change nothing, an
 // unknown instruction is an Instruction error, a corrupted packet to ID 200 a Checksum error, and
 // packets for other IDs get nothing.
