@@ -10,7 +10,7 @@ add_test(NAME capture.c3d_oracle
 set_tests_properties(capture.c3d_oracle PROPERTIES FIXTURES_SETUP capture_c3d_oracle)
 
 add_executable(test_capture test_trc_reader.cpp test_c3d_reader.cpp test_bvh_reader.cpp test_marker_set.cpp
-                            test_gait_events.cpp test_marker_ik.cpp test_joint_centres.cpp)
+                            test_gait_events.cpp test_marker_ik.cpp test_joint_centres.cpp test_task_space.cpp)
 target_link_libraries(test_capture PRIVATE gait_capture gait_retarget gait_robot gait_common GTest::gtest_main gait_host_warnings)
 # Paths are compiled in rather than passed through ENVIRONMENT: gtest_discover_tests splits a PROPERTIES
 # value at ';', which would drop every variable after the first.

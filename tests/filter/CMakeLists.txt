@@ -1,8 +1,8 @@
 # host/filter tests: the B-spline basis, exact gradients against finite differences, and the filter on the
-# built-in walk (dense check, raw retarget violations, periodicity, determinism).
+# built-in walk (dense check, raw retarget violations, periodicity, determinism, the task-space reference).
 include(GoogleTest)
 add_executable(test_filter test_filter.cpp)
-target_link_libraries(test_filter PRIVATE gait_filter gait_motion gait_retarget gait_robot GTest::gtest_main gait_host_warnings)
+target_link_libraries(test_filter PRIVATE gait_filter gait_capture gait_motion gait_retarget gait_robot GTest::gtest_main gait_host_warnings)
 # The model files are compiled in: ctest's ENVIRONMENT list cannot pass two variables through
 # gtest_discover_tests' PROPERTIES.
 target_compile_definitions(test_filter PRIVATE "GAIT_BIOLOID_URDF=\"${GAIT_BIOLOID_URDF}\""

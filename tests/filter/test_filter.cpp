@@ -1,11 +1,15 @@
 // Tests of the dynamics filter (host/filter).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "gait/capture/task_space.hpp"
+#include "gait/common/angles.hpp"
 #include "gait/filter/bspline.hpp"
 #include "gait/filter/filter.hpp"
 #include "gait/filter/reference.hpp"
@@ -219,6 +223,29 @@ TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
   EXPECT_STREQ(plan.at(500000), "right");
   EXPECT_STREQ(plan.at(1100000), "double");
   EXPECT_STREQ(plan.at(1500000), "left");
+}
+
+// Protects the task-space reference (capture/task_space.hpp): filtered towards it, the built-in walk
+// passes the dense check with the torso within 5 degrees of upright in pitch, where the joint-space
+// reference, whose human ankle angles tilt the whole robot over its flat stance sole, pitches it through
+// more than twice that span.
+TEST(Filter, TaskSpaceReferenceKeepsTheTorsoUpright) {
+  const Inputs& in = inputs();
+  motion::Motion robot_legs = capture::solve_task_space(in.biped.model, motion::builtin_walk().sample()).to_motion();
+  robot_legs.period_s = motion::builtin_walk().period_s;
+  const retarget::RobotTrajectory task = retarget::retarget(retarget::human_leg_coordinates(robot_legs, in.robot), in.robot, {});
+  const filter::FilterResult r = filter::runFilter(in.biped, in.robot.servos, task, filter::FilterOptions());
+  ASSERT_TRUE(r.passed) << r.failure;
+  // The reference stands upright at its frames, and to a tenth of a degree along the periodic spline the
+  // retarget draws through them.
+  EXPECT_NEAR(r.raw_check.min_torso_pitch_rad, 0.0, rad_from_deg(0.1));
+  EXPECT_NEAR(r.raw_check.max_torso_pitch_rad, 0.0, rad_from_deg(0.1));
+  EXPECT_LT(std::max(-r.check.min_torso_pitch_rad, r.check.max_torso_pitch_rad), rad_from_deg(5.0));
+  const filter::DenseCheck& joint = builtinResult().check;
+  const double task_span = r.check.max_torso_pitch_rad - r.check.min_torso_pitch_rad;
+  const double joint_span = joint.max_torso_pitch_rad - joint.min_torso_pitch_rad;
+  std::printf("torso pitch span: task-space reference %.1f deg, joint-space %.1f deg\n", deg_from_rad(task_span), deg_from_rad(joint_span));
+  EXPECT_GT(joint_span, 2.0 * task_span);
 }
 
 // Protects determinism: the same input gives a byte-identical table.

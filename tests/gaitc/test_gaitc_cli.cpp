@@ -396,5 +396,7 @@ TEST(GaitcCli, UsageErrorsAreExitTwo) {
   // So is a double-support phase that leaves no time for the swing (at least half the step).
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--step-s", "0.8", "--double-support-s", "0.4", "-o", "x.gtbl"}, dir),
                         kExitUsage, "--double-support-s: must be shorter than half the step (0.400 s)");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--reference", "pose", "-o", "x.gtbl"}, dir), kExitUsage,
+                        "--reference: must be joint or task, found 'pose'");
   EXPECT_TRUE(files_in(dir).empty());
 }

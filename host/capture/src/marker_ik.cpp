@@ -8,81 +8,18 @@
 
 #include "gait/common/error.hpp"
 #include "gait/dynamics/kinematics.hpp"
+#include "leg_solver.hpp"
 
 namespace gait::capture {
 namespace {
 
-constexpr std::size_t kSides = 2;
-constexpr int kLegJoints = 6;
-constexpr int kTargets = 3;  // knee, ankle, toe point
-constexpr int kResiduals = 3 * kTargets;
-constexpr const char* kSideNames[kSides] = {"right", "left"};
-constexpr const char* kTargetNames[kTargets] = {"knee", "ankle", "toe"};
-// Levenberg–Marquardt damping (m², the units of the cost): start small (Gauss–Newton), grow on a rejected
-// step, give up when a step of any useful size no longer lowers the cost.
-constexpr double kInitialDamping = 1e-9;
-constexpr double kDampingGrowth = 10.0;
-constexpr double kMaxDamping = 1e3;
-// The leg joints that MarkerIkOptions::twist_roll_weight_m2_per_rad2 pulls towards 0: hip twist (first of
-// the six) and ankle roll (last).
-constexpr std::array<bool, kLegJoints> kTwistOrRoll = {true, false, false, false, false, true};
-// A joint this close to a limit counts as on it.
-constexpr double kOnLimit_rad = 1e-9;
+using namespace detail;
+
+constexpr std::array<const char*, kLegTargets> kTargetNames = {"knee", "ankle", "toe"};
 // A foot counts as flat on the ground where its ankle and toe points are both within this of their lowest
 // over the recording: skin and soft tissue move the markers by millimetres while the foot is still, the
 // heel rises by centimetres before toe off.
 constexpr double kFootFlatBand_m = 0.01;
-
-using Vector3 = Eigen::Vector3d;
-using LegVector = Eigen::Matrix<double, kLegJoints, 1>;
-using ResidualVector = Eigen::Matrix<double, kResiduals, 1>;
-using LegJacobian = Eigen::Matrix<double, kResiduals, kLegJoints>;
-
-// The Bioloid leg as the URDF names it (models/bioloid_typea/bioloid_typea.urdf): six joints from the
-// torso down, and the links whose origins are the hip, knee and ankle; the sole carries the toe point.
-struct LegNames {
-  std::array<const char*, kLegJoints> joints;
-  const char* hip_link;
-  const char* knee_link;
-  const char* ankle_link;
-  const char* sole_link;
-};
-constexpr std::array<LegNames, kSides> kBioloidLegs = {{
-    {{"r_hip_twist_joint", "r_hip_lateral_joint", "r_hip_swing_joint", "r_knee_joint", "r_ankle_swing_joint", "r_ankle_lateral_joint"},
-     "r_hip_lateral_link", "r_lower_leg_link", "r_ankle_lateral_link", "r_sole_link"},
-    {{"l_hip_twist_joint", "l_hip_lateral_joint", "l_hip_swing_joint", "l_knee_joint", "l_ankle_swing_joint", "l_ankle_lateral_joint"},
-     "l_hip_lateral_link", "l_lower_leg_link", "l_ankle_lateral_link", "l_sole_link"},
-}};
-
-struct RobotLeg {
-  std::array<int, kLegJoints> q_index{}, v_index{};
-  LegVector lower_rad, upper_rad;
-  int hip_frame = -1;
-  std::array<int, kTargets> frame{};          // knee, ankle, sole
-  std::array<Vector3, kTargets> offset_m{};   // the target point in its frame
-};
-
-RobotLeg robot_leg(const dynamics::Model& robot, const LegNames& names, const MarkerIkOptions& options) {
-  RobotLeg leg;
-  for (int j = 0; j < kLegJoints; ++j) {
-    const int body = robot.bodyIndex(names.joints[static_cast<std::size_t>(j)]);
-    if (body < 0) throw InputError(robot.source, std::string("no joint '") + names.joints[static_cast<std::size_t>(j)] + "' (needed for the marker IK)");
-    const auto& b = robot.bodies[static_cast<std::size_t>(body)];
-    leg.q_index[static_cast<std::size_t>(j)] = b.idx_q;
-    leg.v_index[static_cast<std::size_t>(j)] = b.idx_v;
-    leg.lower_rad[j] = b.lower_rad;
-    leg.upper_rad[j] = b.upper_rad;
-  }
-  const auto frame = [&robot](const char* link) {
-    const int index = robot.frameIndex(link);
-    if (index < 0) throw InputError(robot.source, std::string("no link '") + link + "' (needed for the marker IK)");
-    return index;
-  };
-  leg.hip_frame = frame(names.hip_link);
-  leg.frame = {frame(names.knee_link), frame(names.ankle_link), frame(names.sole_link)};
-  leg.offset_m = {Vector3::Zero(), Vector3::Zero(), Vector3(options.robot_toe_ahead_of_sole_m, 0.0, 0.0)};
-  return leg;
-}
 
 // How far `v` points below the horizontal plane of `up` (unit), in radians.
 double downward_pitch_rad(const Vector3& v, const Vector3& up) {
@@ -97,85 +34,6 @@ Vector3 point_of(const MarkerSet& markers, const std::string& name, std::size_t 
                                          " s (fill the gaps and cut to the visible frames before the IK)");
   return Vector3(p[0], p[1], p[2]);
 }
-
-// Solves one leg at one frame. The robot's base stays at the identity, so world = robot pelvis frame.
-class LegSolver {
- public:
-  LegSolver(const dynamics::Model& robot, const RobotLeg& leg, const MarkerIkOptions& options)
-      : robot_(robot), data_(robot), leg_(leg), options_(options), jacobian_(6, robot.nv) {}
-
-  // The target points' positions at q (whole configuration, only this leg's joints set).
-  void evaluate(const LegVector& q, Eigen::VectorXd& q_full, const std::array<Vector3, kTargets>& targets, ResidualVector& r,
-                LegJacobian* J) {
-    for (int j = 0; j < kLegJoints; ++j) q_full[leg_.q_index[static_cast<std::size_t>(j)]] = q[j];
-    dynamics::forwardKinematics(robot_, data_, q_full);
-    for (int t = 0; t < kTargets; ++t) {
-      const int frame = leg_.frame[static_cast<std::size_t>(t)];
-      const dynamics::SE3Tpl<double> placement = dynamics::framePlacement(robot_, data_, frame);
-      const Vector3 offset_world = placement.rotation * leg_.offset_m[static_cast<std::size_t>(t)];
-      r.segment<3>(3 * t) = placement.translation + offset_world - targets[static_cast<std::size_t>(t)];
-      if (!J) continue;
-      dynamics::frameJacobianWorldAligned(robot_, data_, frame, jacobian_);
-      // A point fixed at offset_world from the frame origin moves by v + ω × offset_world.
-      const Eigen::Matrix3d offset_cross = dynamics::skew(offset_world);
-      for (int j = 0; j < kLegJoints; ++j) {
-        const int col = leg_.v_index[static_cast<std::size_t>(j)];
-        J->block<3, 1>(3 * t, j) = jacobian_.block<3, 1>(0, col) - offset_cross * jacobian_.block<3, 1>(3, col);
-      }
-    }
-  }
-
-  // Projected Levenberg–Marquardt on |r|² + w |q − q_warm|² + Σ p_j q_j², q clamped into the joint limits.
-  LegVector solve(const LegVector& q_warm, Eigen::VectorXd& q_full, const std::array<Vector3, kTargets>& targets,
-                  std::size_t& iterations) {
-    using LegMatrix = Eigen::Matrix<double, kLegJoints, kLegJoints>;
-    const double w = options_.warm_start_weight_m2_per_rad2;
-    LegVector p = LegVector::Zero();
-    for (int j = 0; j < kLegJoints; ++j)
-      if (kTwistOrRoll[static_cast<std::size_t>(j)]) p[j] = options_.twist_roll_weight_m2_per_rad2;
-    const auto cost_of = [&](const ResidualVector& r, const LegVector& q) {
-      return r.squaredNorm() + w * (q - q_warm).squaredNorm() + (p.array() * q.array().square()).sum();
-    };
-    LegVector q = q_warm.cwiseMax(leg_.lower_rad).cwiseMin(leg_.upper_rad);
-    ResidualVector r;
-    LegJacobian J;
-    evaluate(q, q_full, targets, r, &J);
-    double cost = cost_of(r, q);
-    double damping = kInitialDamping;
-    for (std::size_t it = 0; it < options_.max_iterations && damping < kMaxDamping; ++it) {
-      ++iterations;
-      const LegVector gradient = J.transpose() * r + w * (q - q_warm) + p.cwiseProduct(q);
-      const LegMatrix H = J.transpose() * J + LegMatrix(p.asDiagonal()) + (w + damping) * LegMatrix::Identity();
-      const LegVector q_try = (q - H.ldlt().solve(gradient)).cwiseMax(leg_.lower_rad).cwiseMin(leg_.upper_rad);
-      ResidualVector r_try;
-      evaluate(q_try, q_full, targets, r_try, nullptr);
-      const double cost_try = cost_of(r_try, q_try);
-      if (!(cost_try < cost)) {
-        damping *= kDampingGrowth;
-        continue;
-      }
-      const double step = (q_try - q).cwiseAbs().maxCoeff();
-      q = q_try;
-      cost = cost_try;
-      damping = std::max(kInitialDamping, damping / kDampingGrowth);
-      evaluate(q, q_full, targets, r, &J);
-      if (step < options_.step_tolerance_rad) break;
-    }
-    evaluate(q, q_full, targets, r, nullptr);
-    last_residual_ = r;
-    return q;
-  }
-
-  const ResidualVector& last_residual() const { return last_residual_; }
-
- private:
-  const dynamics::Model& robot_;
-  dynamics::Data data_;
-  const RobotLeg& leg_;
-  const MarkerIkOptions& options_;
-  Eigen::MatrixXd jacobian_;
-  ResidualVector last_residual_ = ResidualVector::Zero();
-};
 
 }  // namespace
 
@@ -209,22 +67,19 @@ motion::Motion MarkerIkResult::to_motion() const {
 
 MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& markers, const IkMarkerMap& map,
                                const Point3_m& up_lab, const MarkerIkOptions& options) {
-  std::array<RobotLeg, kSides> legs{robot_leg(robot, kBioloidLegs[0], options), robot_leg(robot, kBioloidLegs[1], options)};
+  std::array<RobotLeg, kSides> legs{robot_leg(robot, kBioloidLegs[0]), robot_leg(robot, kBioloidLegs[1])};
+  for (RobotLeg& leg : legs) leg.offset_m[2] = Vector3(options.robot_toe_ahead_of_sole_m, 0.0, 0.0);
   MarkerIkResult result;
   result.source = markers.source;
   result.time_s = markers.time_s;
-  for (const LegNames& names : kBioloidLegs)
-    for (const char* joint : names.joints) result.joint_names.emplace_back(joint);
-  result.frames_at_limit.assign(result.joint_names.size(), 0);
-  for (std::size_t s = 0; s < kSides; ++s)
-    for (int t = 0; t < kTargets; ++t) result.targets.push_back({std::string(kSideNames[s]) + " " + kTargetNames[t], 0.0, 0.0, 0});
+  IkResultRecorder recorder(result, kTargetNames);
 
   // Robot geometry at the neutral pose: hip points and segment lengths (the same for both legs).
   Eigen::VectorXd q_full = dynamics::neutralConfiguration(robot);
   dynamics::Data data(robot);
   dynamics::forwardKinematics(robot, data, q_full);
   std::array<Vector3, kSides> robot_hip;
-  std::array<double, kTargets> segment_m{};
+  std::array<double, kLegTargets> segment_m{};
   std::array<double, kSides> robot_foot_pitch_rad{};
   // Thigh and shank: the rotation about the pelvis' lateral axis from straight down to the robot's segment
   // in its zero pose. The Bioloid's knee axis lies 14.5 mm behind its hip–ankle line, so its straight leg
@@ -232,7 +87,7 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
   // straight down. Turning the human segments by these angles maps a straight leg onto a straight leg;
   // without it a straight human leg reads as a robot knee bent by 22 degrees. Walking keeps the hip's
   // abduction and rotation small, so the pelvis' lateral axis stands in for each segment's flexion axis.
-  std::array<Eigen::Matrix3d, kTargets - 1> segment_tilt{};
+  std::array<Eigen::Matrix3d, kLegTargets - 1> segment_tilt{};
   for (std::size_t s = 0; s < kSides; ++s) {
     robot_hip[s] = dynamics::framePlacement(robot, data, legs[s].hip_frame).translation;
     {
@@ -241,11 +96,11 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
       robot_foot_pitch_rad[s] = downward_pitch_rad(toe - ankle, Vector3::UnitZ());
     }
     Vector3 previous = robot_hip[s];
-    for (int t = 0; t < kTargets; ++t) {
+    for (int t = 0; t < kLegTargets; ++t) {
       const auto placement = dynamics::framePlacement(robot, data, legs[s].frame[static_cast<std::size_t>(t)]);
       const Vector3 point = placement.act(legs[s].offset_m[static_cast<std::size_t>(t)]);
       segment_m[static_cast<std::size_t>(t)] = (point - previous).norm();
-      if (t < kTargets - 1) {
+      if (t < kLegTargets - 1) {
         const Vector3 segment = point - previous;
         segment_tilt[static_cast<std::size_t>(t)] =
             Eigen::AngleAxisd(std::atan2(-segment.x(), -segment.z()), Vector3::UnitY()).toRotationMatrix();
@@ -313,23 +168,19 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
 
   std::array<LegSolver, kSides> solvers{LegSolver(robot, legs[0], options), LegSolver(robot, legs[1], options)};
   std::array<LegVector, kSides> q_warm{LegVector::Zero(), LegVector::Zero()};
-  std::vector<double> sum_squares(result.targets.size(), 0.0);
   for (std::size_t k = 0; k < markers.frame_count(); ++k) {
     const Eigen::Matrix3d pelvis = pelvis_from_lab(k);
-
-    std::vector<double> q_frame;
-    double frame_squares = 0.0;
     for (std::size_t s = 0; s < kSides; ++s) {
       const LegPoints& human = map.legs[s];
-      const std::array<Vector3, kTargets + 1> chain = {point_of(markers, human.hip, k), point_of(markers, human.knee, k),
+      const std::array<Vector3, kLegTargets + 1> chain = {point_of(markers, human.hip, k), point_of(markers, human.knee, k),
                                                        point_of(markers, human.ankle, k), point_of(markers, human.toe, k)};
       // Scaling: human segment directions, robot segment lengths, from the robot's hip.
-      std::array<Vector3, kTargets> targets;
+      std::array<Vector3, kLegTargets> targets;
       Vector3 previous = robot_hip[s];
-      for (int t = 0; t < kTargets; ++t) {
+      for (int t = 0; t < kLegTargets; ++t) {
         Vector3 direction = pelvis * (chain[static_cast<std::size_t>(t + 1)] - chain[static_cast<std::size_t>(t)]);
-        if (t < kTargets - 1 && options.match_straight_leg) direction = segment_tilt[static_cast<std::size_t>(t)] * direction;
-        if (t == kTargets - 1) {
+        if (t < kLegTargets - 1 && options.match_straight_leg) direction = segment_tilt[static_cast<std::size_t>(t)] * direction;
+        if (t == kLegTargets - 1) {
           direction = foot_turn[s] * direction;
           // Pitched down about the foot's own horizontal lateral axis (up × foot), in the pelvis frame.
           const Vector3 lateral = Vector3::UnitZ().cross(direction);
@@ -337,33 +188,15 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
             direction = Eigen::AngleAxisd(result.foot_pitch_added_rad[s], lateral.normalized()) * direction;
         }
         if (!(direction.norm() > 0.0))
-          throw InputError(markers.source, std::string(kSideNames[s]) + " " + kTargetNames[t] + " coincides with the point above it");
+          throw InputError(markers.source, std::string(kSideNames[s]) + " " + kTargetNames[static_cast<std::size_t>(t)] + " coincides with the point above it");
         previous += direction.normalized() * segment_m[static_cast<std::size_t>(t)];
         targets[static_cast<std::size_t>(t)] = previous;
       }
       q_warm[s] = solvers[s].solve(q_warm[s], q_full, targets, result.total_iterations);
-      const ResidualVector& r = solvers[s].last_residual();
-      for (int t = 0; t < kTargets; ++t) {
-        const double distance_m = r.segment<3>(3 * t).norm();
-        TargetResidual& target = result.targets[s * kTargets + static_cast<std::size_t>(t)];
-        sum_squares[s * kTargets + static_cast<std::size_t>(t)] += distance_m * distance_m;
-        if (distance_m > target.max_m) {
-          target.max_m = distance_m;
-          target.max_frame = k;
-        }
-        frame_squares += distance_m * distance_m;
-      }
-      for (int j = 0; j < kLegJoints; ++j) {
-        q_frame.push_back(q_warm[s][j]);
-        if (q_warm[s][j] <= legs[s].lower_rad[j] + kOnLimit_rad || q_warm[s][j] >= legs[s].upper_rad[j] - kOnLimit_rad)
-          ++result.frames_at_limit[s * kLegJoints + static_cast<std::size_t>(j)];
-      }
+      recorder.add_leg(s, k, legs[s], q_warm[s], solvers[s].last_residual());
     }
-    result.q_rad.push_back(std::move(q_frame));
-    result.rms_residual_m.push_back(std::sqrt(frame_squares / static_cast<double>(kSides * kTargets)));
   }
-  for (std::size_t i = 0; i < result.targets.size(); ++i)
-    result.targets[i].rms_m = markers.frame_count() == 0 ? 0.0 : std::sqrt(sum_squares[i] / static_cast<double>(markers.frame_count()));
+  recorder.finish();
   return result;
 }
 

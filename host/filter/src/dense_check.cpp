@@ -135,6 +135,8 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   std::vector<double> squared_deviation(nj, 0.0);
   out.min_zmp_margin_m = kInfinity;
   out.min_normal_force_n = kInfinity;
+  out.min_torso_pitch_rad = out.min_torso_roll_rad = kInfinity;
+  out.max_torso_pitch_rad = out.max_torso_roll_rad = -kInfinity;
 
   const double stride_s = 2.0 * step_s;
   const auto sample_count = static_cast<int>(std::llround(stride_s * rate_hz));
@@ -233,6 +235,17 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     out.min_zmp_margin_m = std::min(out.min_zmp_margin_m, margin);
     out.max_friction_ratio = std::max(out.max_friction_ratio, friction_ratio);
     out.min_normal_force_n = std::min(out.min_normal_force_n, normal_n);
+    // The world's z is up (the stance sole lies flat on the ground), so the base rotation's last row gives
+    // the torso's tilt: pitch about y (x tipping down), then roll about x.
+    const Eigen::Matrix3d& torso = s.base_pose.rotation;
+    const double torso_pitch = std::atan2(-torso(2, 0), std::hypot(torso(2, 1), torso(2, 2)));
+    const double torso_roll = std::atan2(torso(2, 1), torso(2, 2));
+    out.min_torso_pitch_rad = std::min(out.min_torso_pitch_rad, torso_pitch);
+    out.max_torso_pitch_rad = std::max(out.max_torso_pitch_rad, torso_pitch);
+    out.min_torso_roll_rad = std::min(out.min_torso_roll_rad, torso_roll);
+    out.max_torso_roll_rad = std::max(out.max_torso_roll_rad, torso_roll);
+    out.torso_pitch_rad.push_back(torso_pitch);
+    out.torso_roll_rad.push_back(torso_roll);
     if (disagreement)
       out.max_interpolator_disagreement_units = std::max(out.max_interpolator_disagreement_units, disagreement());
     if (reference) {

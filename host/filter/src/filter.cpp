@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "gait/common/angles.hpp"
 #include "gait/filter/reference.hpp"
 #include "gait/filter/stride_table.hpp"
 
@@ -202,6 +203,10 @@ void gaitSummary(std::ostringstream& o, const DenseCheck& check, const char* ind
   o << in << "\"min_zmp_margin_mm\": " << number(1000.0 * check.min_zmp_margin_m) << ",\n";
   o << in << "\"max_friction_ratio\": " << number(check.max_friction_ratio) << ",\n";
   o << in << "\"min_normal_force_n\": " << number(check.min_normal_force_n) << ",\n";
+  o << in << "\"torso_pitch_deg\": [" << number(deg_from_rad(check.min_torso_pitch_rad)) << ", "
+    << number(deg_from_rad(check.max_torso_pitch_rad)) << "],\n";
+  o << in << "\"torso_roll_deg\": [" << number(deg_from_rad(check.min_torso_roll_rad)) << ", "
+    << number(deg_from_rad(check.max_torso_roll_rad)) << "],\n";
   o << in << "\"dense_check_passed\": " << (check.passed() ? "true" : "false") << ",\n";
   o << in << "\"checks\": [";
   for (std::size_t k = 0; k < check.checks.size(); ++k) {
@@ -230,7 +235,8 @@ std::string seriesCsv(const FilterResult& r) {
   for (const std::string& name : names) o << ",tau_" << name << "_nm";
   for (const std::string& name : names) o << ",rawtau_" << name << "_nm";
   o << ",zmp_x_m,zmp_y_m,raw_zmp_x_m,raw_zmp_y_m,normal_force_n,tangential_force_n,raw_normal_force_n,"
-       "raw_tangential_force_n,trailing_x_m,trailing_y_m,trailing_yaw_rad\n";
+       "raw_tangential_force_n,trailing_x_m,trailing_y_m,trailing_yaw_rad,torso_pitch_rad,torso_roll_rad,"
+       "raw_torso_pitch_rad,raw_torso_roll_rad\n";
   const std::size_t n = filtered ? std::min(f.time_s.size(), raw.time_s.size()) : raw.time_s.size();
   const std::size_t nj = names.size();
   // A filtered column's cell: empty when the run has no filtered samples.
@@ -250,8 +256,9 @@ std::string seriesCsv(const FilterResult& r) {
       << number(raw.normal_force_n[k]) << "," << number(raw.tangential_force_n[k]);
     // Where the trailing sole stands in double support (the filtered gait's, else the raw one's).
     const DenseCheck& feet = filtered ? f : raw;
-    o << "," << number(feet.trailing_x_m[k]) << "," << number(feet.trailing_y_m[k]) << "," << number(feet.trailing_yaw_rad[k])
-      << "\n";
+    o << "," << number(feet.trailing_x_m[k]) << "," << number(feet.trailing_y_m[k]) << "," << number(feet.trailing_yaw_rad[k]);
+    o << "," << cell(&f.torso_pitch_rad, k) << "," << cell(&f.torso_roll_rad, k) << "," << number(raw.torso_pitch_rad[k]) << ","
+      << number(raw.torso_roll_rad[k]) << "\n";
   }
   return o.str();
 }

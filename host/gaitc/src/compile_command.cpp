@@ -52,6 +52,11 @@ const char* const kHelp =
     "                         onto the robot, eq. 18; the stride from the heel strikes), or the built-in\n"
     "                         OpenSim example walk\n"
     "  --bvh-unit-m M         metres per BVH length unit (default 1; CMU conversions: 0.056444)\n"
+    "  --reference joint|task what the gait stays close to: joint (default), each human leg angle on its\n"
+    "                         robot joint, as in the paper; task, the robot's joints solved for the human\n"
+    "                         legs in space: torso upright, thigh and shank turned as the human's, the\n"
+    "                         stance sole flat, the swing sole tilted as the human foot (see the summary's\n"
+    "                         torso line: the joint reference leans the robot with the human ankle)\n"
     "  -o, --output TABLE     the table to write; a failed run leaves no file\n"
     "  --robot URDF           robot model (default: the project's bioloid_typea.urdf)\n"
     "  --servo-map CSV        servo map (default: the project's servo_map.csv)\n"
@@ -99,8 +104,15 @@ const std::vector<OptionSpec> kOptions = {
     {"--torque-max-nm", "", true}, {"--mu", "", true},        {"--zmp-margin-mm", "", true},
     {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
     {"--no-report", "", false}, {"--double-support-s", "", true},
-    {"--bvh-unit-m", "", true},
+    {"--bvh-unit-m", "", true}, {"--reference", "", true},
 };
+
+// --reference: true for task, false for joint (the default).
+bool task_reference(const Arguments& arguments) {
+  const std::string kind = arguments.value("--reference").value_or("joint");
+  if (kind != "joint" && kind != "task") throw gait::OptionError("--reference", "must be joint or task, found '" + kind + "'");
+  return kind == "task";
+}
 
 // Limits of the filter options: enough control points for one cubic, collocation within reason.
 constexpr long long kKnotsMax = 40;
@@ -208,6 +220,11 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
               "         friction ratio %.2f (raw %.2f), normal force >= %.1f N (raw %.1f)\n",
               c.samples, filtered_torque, raw_torque, 1e3 * c.min_zmp_margin_m, 1e3 * raw.min_zmp_margin_m,
               c.max_friction_ratio, raw.max_friction_ratio, c.min_normal_force_n, raw.min_normal_force_n);
+  std::printf("torso    pitch %.1f..%.1f deg (raw %.1f..%.1f), roll %.1f..%.1f deg (raw %.1f..%.1f)\n",
+              gait::deg_from_rad(c.min_torso_pitch_rad), gait::deg_from_rad(c.max_torso_pitch_rad),
+              gait::deg_from_rad(raw.min_torso_pitch_rad), gait::deg_from_rad(raw.max_torso_pitch_rad),
+              gait::deg_from_rad(c.min_torso_roll_rad), gait::deg_from_rad(c.max_torso_roll_rad),
+              gait::deg_from_rad(raw.min_torso_roll_rad), gait::deg_from_rad(raw.max_torso_roll_rad));
   std::printf("table    %u keys, tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().key_count,
               table.view().tick_us, result.table.size(), table.name().c_str(), table.crc32());
   if (!report_dir) {
@@ -321,6 +338,7 @@ int run_compile(const std::vector<std::string>& args) {
   const gait::table::TableOptions layout = table_options(arguments, motion_spec);
   const gait::filter::FilterOptions filtering = kinematic ? gait::filter::FilterOptions() : filter_options(arguments, layout);
   const gait::retarget::RetargetOptions timing = retarget_options(arguments);
+  const bool task_space = task_reference(arguments);
 
   const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
   const gait::robot::Robot robot =
@@ -329,7 +347,13 @@ int run_compile(const std::vector<std::string>& args) {
                                          terminal_progress());
   if (!arguments.flag("--quiet"))
     for (const std::string& note : motion.notes) std::fprintf(stderr, "gaitc: %s\n", note.c_str());
-  const gait::retarget::RobotTrajectory trajectory = gait::retarget::retarget(motion.cycle.sample(), robot, timing);
+  gait::motion::Motion stride = motion.cycle.sample();
+  if (task_space) {
+    std::string note;
+    stride = task_space_stride(stride, robot, urdf_path, &note);
+    if (!arguments.flag("--quiet")) std::fprintf(stderr, "gaitc: %s\n", note.c_str());
+  }
+  const gait::retarget::RobotTrajectory trajectory = gait::retarget::retarget(stride, robot, timing);
   if (!kinematic) {
     print_warnings(trajectory.warnings);  // the reference's clamped or too fast joints
     const gait::dynamics::Biped biped = gait::dynamics::loadBioloid(urdf_path);

@@ -17,28 +17,19 @@ namespace {
 
 using motion::Side;
 
-// A robot leg joint and the human coordinate it takes. `human_axis_right` is the axis about which a
-// positive value of the coordinate turns the RIGHT leg, in the robot's root frame (REP 103: x forward,
-// y left, z up), from the Gait2354 model's conventions. The left leg's axis is its mirror image.
+// A robot leg joint and the human coordinate it takes (its axis: motion::kLegCoordinateAxesRight).
 struct LegJointMapping {
   std::string_view joint_suffix;  // URDF joint without its r_/l_ prefix
   std::string_view coordinate;    // OpenSim coordinate without its _r/_l suffix
-  std::array<double, 3> human_axis_right;
 };
 
 constexpr std::array<LegJointMapping, 6> kLegJointMappings = {{
-    // hip_rotation > 0 is internal rotation: the right toes turn left, about +z.
-    {"hip_twist_joint", "hip_rotation", {0, 0, 1}},
-    // hip_adduction > 0 swings the right thigh toward the midline (left), about +x.
-    {"hip_lateral_joint", "hip_adduction", {1, 0, 0}},
-    // hip_flexion > 0 swings the thigh forward: about the human's right-pointing axis, -y.
-    {"hip_swing_joint", "hip_flexion", {0, -1, 0}},
-    // knee_angle shares that axis and is negative in flexion (Gait2354 range -120..+10 deg).
-    {"knee_joint", "knee_angle", {0, -1, 0}},
-    // ankle_angle > 0 is dorsiflexion, toes up: again about -y.
-    {"ankle_swing_joint", "ankle_angle", {0, -1, 0}},
-    // subtalar_angle > 0 is inversion: the right sole turns toward the midline, about +x.
-    {"ankle_lateral_joint", "subtalar_angle", {1, 0, 0}},
+    {"hip_twist_joint", "hip_rotation"},
+    {"hip_lateral_joint", "hip_adduction"},
+    {"hip_swing_joint", "hip_flexion"},
+    {"knee_joint", "knee_angle"},
+    {"ankle_swing_joint", "ankle_angle"},
+    {"ankle_lateral_joint", "subtalar_angle"},
 }};
 
 // Every coordinate a gait cycle carries drives exactly one robot joint, and no joint takes anything else.
@@ -98,7 +89,10 @@ std::vector<std::pair<std::string, Mapping>> leg_mappings(const robot::Robot& ro
       const robot::ServoChannel* channel = robot.servos.find_joint(joint_name);
       if (channel == nullptr)
         throw InputError(robot.servos.source, "no servo for the leg joint " + joint_name + " (needed by the retarget)");
-      const Eigen::Vector3d axis_right(leg.human_axis_right[0], leg.human_axis_right[1], leg.human_axis_right[2]);
+      const std::size_t c = static_cast<std::size_t>(
+          std::find(motion::kLegCoordinates.begin(), motion::kLegCoordinates.end(), leg.coordinate) - motion::kLegCoordinates.begin());
+      const auto& axis = motion::kLegCoordinateAxesRight[c];  // c is in range: maps_every_leg_coordinate_once
+      const Eigen::Vector3d axis_right(axis[0], axis[1], axis[2]);
       const Eigen::Vector3d human_axis = side == Side::kRight ? axis_right : mirrored_axis(axis_right);
       const int sign = joint_sign(robot.joint_of(*channel), human_axis, leg.coordinate, robot.model.source);
       mappings.push_back({joint_name, Mapping{motion::side_column(leg.coordinate, side), sign}});

@@ -73,6 +73,10 @@ struct DenseCheck {
   double max_friction_ratio = 0.0;
   double min_normal_force_n = 0.0;
   double max_interpolator_disagreement_units = 0.0;  ///< TablePlayer's integer vs float position
+  /// The torso's pitch (positive: leaning forward) and roll (positive: leaning left) against the ground,
+  /// the ZYX angles of its attitude with the stance sole flat: how upright the gait looks.
+  double min_torso_pitch_rad = 0.0, max_torso_pitch_rad = 0.0;
+  double min_torso_roll_rad = 0.0, max_torso_roll_rad = 0.0;
 
   // Time series at the check rate, for the plots.
   std::vector<double> time_s;
@@ -81,6 +85,7 @@ struct DenseCheck {
   std::vector<std::vector<double>> q_rad, q_ref_rad;
   std::vector<double> zmp_x_m, zmp_y_m;        ///< in the stance (double support: the leading) sole's frame
   std::vector<double> normal_force_n, tangential_force_n;  ///< both feet's sum in double support
+  std::vector<double> torso_pitch_rad, torso_roll_rad;
   /// In double support: the trailing sole's centre in the leading sole's frame (NaN otherwise), for
   /// drawing the support polygon.
   std::vector<double> trailing_x_m, trailing_y_m, trailing_yaw_rad;

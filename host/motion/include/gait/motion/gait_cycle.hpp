@@ -26,6 +26,19 @@ std::string side_column(std::string_view coordinate, Side side);
 /// retarget maps each onto one leg joint of the robot; mtp_angle (the toes) has no robot joint.
 constexpr std::array<std::string_view, 6> kLegCoordinates = {"hip_flexion", "hip_adduction", "hip_rotation",
                                                              "knee_angle",  "ankle_angle",   "subtalar_angle"};
+/// The axis about which a positive value of each kLegCoordinates entry turns the RIGHT leg, in the pelvis
+/// frame of REP 103 (x forward, y left, z up), from the Gait2354 model's conventions; the left leg's axis
+/// is the mirror image (−x, y, −z). The list runs down the leg in the order Gait2354 composes the
+/// rotations: the hip's flexion, then adduction, then rotation, the knee, the ankle, the subtalar joint.
+/// (Gait2354's ankle and subtalar axes are oblique; these are the anatomical axes they are named after.)
+constexpr std::array<std::array<double, 3>, kLegCoordinates.size()> kLegCoordinateAxesRight = {{
+    {0, -1, 0},  // hip_flexion > 0 swings the thigh forward: about the right-pointing axis, −y
+    {1, 0, 0},   // hip_adduction > 0 swings the right thigh toward the midline (left): about +x
+    {0, 0, 1},   // hip_rotation > 0 is internal rotation: the right toes turn left, about +z
+    {0, -1, 0},  // knee_angle shares the flexion axis and is negative in flexion (range −120..+10 deg)
+    {0, -1, 0},  // ankle_angle > 0 is dorsiflexion, toes up: about −y
+    {1, 0, 0},   // subtalar_angle > 0 is inversion: the right sole turns toward the midline, about +x
+}};
 
 /// q(φ) = mean + Σ_{k=1..H} (cos_k cos kφ + sin_k sin kφ), with the stride phase φ = 2π t / T.
 struct FourierSeries {
