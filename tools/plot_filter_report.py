@@ -6,7 +6,8 @@ and runs this script itself), like the paper's figures:
   torques.png   torques of the raw retarget and of the filtered gait against +/- Gamma_max (Figures 4, 8)
   zmp.png       the ZMP path of both inside the stance sole (Figure 9)
   friction.png  tangential force against the friction cone mu * F_n
-  index.html    the four plots and the report's summary numbers
+  torso.png     the torso's pitch and roll against the ground, filtered and raw: how upright the gait looks
+  index.html    the five plots and the report's summary numbers
 
 Every file is written whole or not at all (a temporary file beside it, renamed over it), so an
 interrupted run leaves no half-written plot. The report of an infeasible run (passed: false) is plotted
@@ -148,6 +149,17 @@ def main(directory):
     fig.tight_layout()
     save(fig, d / "friction.png")
 
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    for ax, key, name in ((axes[0], "torso_pitch_rad", "pitch (deg, + forward)"), (axes[1], "torso_roll_rad", "roll (deg, + right)")):
+        ax.plot(t, [math.degrees(v) for v in s[key]], label="filtered")
+        ax.plot(t, [math.degrees(v) for v in s["raw_" + key]], color="tab:red", alpha=0.6, label="raw")
+        ax.axhline(0.0, color="k", linewidth=0.5)
+        ax.set_ylabel(name)
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("t (s)")
+    fig.tight_layout()
+    save(fig, d / "torso.png")
+
     rows = []
     filtered = report["filtered"] or {}  # null when the optimiser failed and no table was checked
     for key in ("max_torque_ratio_all", "min_zmp_margin_mm", "max_friction_ratio", "min_normal_force_n"):
@@ -164,6 +176,7 @@ def main(directory):
 <h2>Torques against ±Γmax</h2><img src="torques.png">
 <h2>ZMP in the stance sole</h2><img src="zmp.png">
 <h2>Friction</h2><img src="friction.png">
+<h2>Torso attitude</h2><img src="torso.png">
 </body></html>
 """
     write_atomic(d / "index.html", page.encode("utf-8"))

@@ -70,7 +70,7 @@ bool plots_available() {
 }
 
 // The plot files a report directory holds when the plots were made.
-const std::vector<std::string> kPlotFiles = {"friction.png", "index.html", "joints.png", "torques.png", "zmp.png"};
+const std::vector<std::string> kPlotFiles = {"friction.png", "index.html", "joints.png", "torques.png", "torso.png", "zmp.png"};
 
 // A report directory holds report.json and series.csv, and the plots exactly when `plotted`; nothing
 // else, in particular no temporary file of an interrupted write.
@@ -142,7 +142,7 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   const bool plotted = plots_available();
   expect_report_files(report, plotted);
   EXPECT_EQ(lines_with(run, "plots skipped").size(), plotted ? 0u : 1u) << run.err;
-  EXPECT_NE(run.out.find(plotted ? (report / "index.html").string() + " (report.json, series.csv, 4 plots)"
+  EXPECT_NE(run.out.find(plotted ? (report / "index.html").string() + " (report.json, series.csv, 5 plots)"
                                  : report.string() + " (report.json, series.csv; plots skipped)"),
             std::string::npos) << run.out;
   const std::string json = gait::read_text_file((report / "report.json").string());

@@ -235,9 +235,10 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     out.min_zmp_margin_m = std::min(out.min_zmp_margin_m, margin);
     out.max_friction_ratio = std::max(out.max_friction_ratio, friction_ratio);
     out.min_normal_force_n = std::min(out.min_normal_force_n, normal_n);
-    // The world's z is up (the stance sole lies flat on the ground), so the base rotation's last row gives
-    // the torso's tilt: pitch about y (x tipping down), then roll about x.
-    const Eigen::Matrix3d& torso = s.base_pose.rotation;
+    // The torso in the leading sole's frame, whose z is up (the sole lies flat on the ground; the raw
+    // retarget's trailing sole need not): its last row gives the tilt, pitch about y (x tipping down),
+    // then roll about x.
+    const Eigen::Matrix3d torso = leading.rotation.transpose() * s.base_pose.rotation;
     const double torso_pitch = std::atan2(-torso(2, 0), std::hypot(torso(2, 1), torso(2, 2)));
     const double torso_roll = std::atan2(torso(2, 1), torso(2, 2));
     out.min_torso_pitch_rad = std::min(out.min_torso_pitch_rad, torso_pitch);

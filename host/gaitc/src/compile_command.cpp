@@ -73,10 +73,10 @@ const char* const kHelp =
     "                         by .report, beside it: walk.gtbl -> walk.report/; DIR is created, its\n"
     "                         parent must exist). It holds report.json (deviation, torques, ZMP, friction,\n"
     "                         raw vs filtered), series.csv (the 1 kHz check), the plots joints.png,\n"
-    "                         torques.png, zmp.png, friction.png and index.html. The plots come from\n"
-    "                         tools/plot_filter_report.py run with the project's .venv Python (override:\n"
-    "                         GAITC_PYTHON, GAITC_PLOT_SCRIPT); without matplotlib they are skipped with\n"
-    "                         a note. An infeasible run writes its report too (no table): it shows what\n"
+    "                         torques.png, zmp.png, friction.png, torso.png and index.html. The plots\n"
+    "                         come from tools/plot_filter_report.py run with the project's .venv Python\n"
+    "                         (override: GAITC_PYTHON, GAITC_PLOT_SCRIPT); without matplotlib they are\n"
+    "                         skipped with a note. An infeasible run writes its report too (no table): it shows what\n"
     "                         fails. A failed run for any other reason writes nothing.\n"
     "  --no-report            write no report (an existing report directory is left as it was)\n"
     "  --progress             show the filter's progress on stderr (default: only on a terminal)\n"
@@ -230,7 +230,7 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
   if (!report_dir) {
     std::printf("report   none (--no-report)\n");
   } else if (plotted) {
-    std::printf("report   %s (report.json, series.csv, 4 plots)\n", (*report_dir / "index.html").c_str());
+    std::printf("report   %s (report.json, series.csv, 5 plots)\n", (*report_dir / "index.html").c_str());
   } else {
     std::printf("report   %s (report.json, series.csv; plots skipped)\n", report_dir->c_str());
   }

@@ -15,7 +15,7 @@ namespace gaitc {
 std::filesystem::path default_report_dir(const std::string& table_path);
 
 /// The plot files tools/plot_filter_report.py writes into a report directory.
-constexpr const char* kReportPlotFiles[] = {"joints.png", "torques.png", "zmp.png", "friction.png", "index.html"};
+constexpr const char* kReportPlotFiles[] = {"joints.png", "torques.png", "zmp.png", "friction.png", "torso.png", "index.html"};
 
 /// Where the plots come from: the Python interpreter and the plotting script, configured at build time
 /// (GAIT_PLOT_PYTHON, GAIT_PLOT_SCRIPT in CMake) and overridden by the environment variables

@@ -73,7 +73,7 @@ struct DenseCheck {
   double max_friction_ratio = 0.0;
   double min_normal_force_n = 0.0;
   double max_interpolator_disagreement_units = 0.0;  ///< TablePlayer's integer vs float position
-  /// The torso's pitch (positive: leaning forward) and roll (positive: leaning left) against the ground,
+  /// The torso's pitch (positive: leaning forward) and roll (positive: leaning right) against the ground,
   /// the ZYX angles of its attitude with the stance sole flat: how upright the gait looks.
   double min_torso_pitch_rad = 0.0, max_torso_pitch_rad = 0.0;
   double min_torso_roll_rad = 0.0, max_torso_roll_rad = 0.0;
