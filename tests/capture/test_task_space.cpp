@@ -76,7 +76,7 @@ TEST(TaskSpace, PlanarLegFollowsTheHumanAndTheSwingSoleEasesIntoTheFootPitch) {
   for (int side = 0; side < 2; ++side) {
     for (std::size_t k = 0; k < kFrames; ++k) {
       // Swing: the left leg in the first half stride, the right in the second.
-      const double into_swing = side == 1 ? solved.time_s[k] / (0.5 * kPeriodS) : solved.time_s[k] / (0.5 * kPeriodS) - 1.0;
+      const double into_swing = solved.time_s[k] / (0.5 * kPeriodS) - (side == 1 ? 0.0 : 1.0);
       const double share = into_swing >= 0.0 && into_swing <= 1.0 ? std::pow(std::sin(kPi * into_swing), 2) : 0.0;
       const double expected[6] = {0.0, 0.0, -a, b, a - b - share * c, 0.0};
       for (int j = 0; j < 6; ++j)

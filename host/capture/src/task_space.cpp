@@ -40,10 +40,8 @@ HumanLeg human_leg(const std::array<const std::vector<double>*, motion::kLegCoor
   HumanLeg leg;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   for (std::size_t c = 0; c < motion::kLegCoordinates.size(); ++c) {
-    const auto& a = motion::kLegCoordinateAxesRight[c];
-    // Mirroring through the sagittal plane maps a rotation axis, a pseudovector, to (−x, y, −z).
-    const Eigen::Vector3d axis = side == Side::kRight ? Eigen::Vector3d(a[0], a[1], a[2]) : Eigen::Vector3d(-a[0], a[1], -a[2]);
-    rotation = rotation * Eigen::AngleAxisd((*columns[c])[k], axis).toRotationMatrix();
+    const auto a = motion::leg_coordinate_axis(c, side);
+    rotation = rotation * Eigen::AngleAxisd((*columns[c])[k], Eigen::Vector3d(a[0], a[1], a[2])).toRotationMatrix();
     if (c + 1 == kHipCoordinates) leg.thigh = rotation;
     if (c == kKneeCoordinate) leg.shank = rotation;
   }

@@ -46,9 +46,6 @@ static_assert(maps_every_leg_coordinate_once(), "the retarget maps each of motio
 
 std::string_view side_prefix(Side side) { return side == Side::kRight ? "r_" : "l_"; }
 
-// Mirroring through the sagittal plane (y → −y) maps a rotation axis, a pseudovector, to (−x, y, −z).
-Eigen::Vector3d mirrored_axis(const Eigen::Vector3d& axis) { return Eigen::Vector3d(-axis.x(), axis.y(), -axis.z()); }
-
 std::string vector_text(const Eigen::Vector3d& v) {
   std::ostringstream text;
   text.precision(3);
@@ -91,9 +88,8 @@ std::vector<std::pair<std::string, Mapping>> leg_mappings(const robot::Robot& ro
         throw InputError(robot.servos.source, "no servo for the leg joint " + joint_name + " (needed by the retarget)");
       const std::size_t c = static_cast<std::size_t>(
           std::find(motion::kLegCoordinates.begin(), motion::kLegCoordinates.end(), leg.coordinate) - motion::kLegCoordinates.begin());
-      const auto& axis = motion::kLegCoordinateAxesRight[c];  // c is in range: maps_every_leg_coordinate_once
-      const Eigen::Vector3d axis_right(axis[0], axis[1], axis[2]);
-      const Eigen::Vector3d human_axis = side == Side::kRight ? axis_right : mirrored_axis(axis_right);
+      const auto axis = motion::leg_coordinate_axis(c, side);  // c is in range: maps_every_leg_coordinate_once
+      const Eigen::Vector3d human_axis(axis[0], axis[1], axis[2]);
       const int sign = joint_sign(robot.joint_of(*channel), human_axis, leg.coordinate, robot.model.source);
       mappings.push_back({joint_name, Mapping{motion::side_column(leg.coordinate, side), sign}});
     }

@@ -12,7 +12,9 @@
 /// - the stance sole flat (right for the first half stride, which starts at the right heel strike, left
 ///   for the second), turned about the vertical as the human foot is;
 /// - the swing sole tilted as the human foot is against the ground, eased in and out by sin² of the
-///   swing phase, so that it leaves and meets the ground flat, as the step model needs.
+///   swing phase, so that it leaves and meets the ground flat, as the step model needs. (The swing
+///   spans the whole step even with the filter's --double-support-s: starting it after the phase made
+///   the trailing sole drift past the dense check at 0.4 s and barely changed the torso at 0.2 s.)
 ///
 /// Why: the joint-space retarget puts the human ankle angle on a robot whose stance sole is flat, so all
 /// the human foot's roll over heel and toes at heel strike and push-off tilts the robot's whole body

@@ -39,6 +39,12 @@ constexpr std::array<std::array<double, 3>, kLegCoordinates.size()> kLegCoordina
     {0, -1, 0},  // ankle_angle > 0 is dorsiflexion, toes up: about −y
     {1, 0, 0},   // subtalar_angle > 0 is inversion: the right sole turns toward the midline, about +x
 }};
+/// The axis of leg coordinate `index` (of kLegCoordinates) on `side`: the right leg's, or its mirror
+/// image through the sagittal plane, which maps a rotation axis (a pseudovector) to (−x, y, −z).
+constexpr std::array<double, 3> leg_coordinate_axis(std::size_t index, Side side) {
+  const std::array<double, 3>& right = kLegCoordinateAxesRight[index];
+  return side == Side::kRight ? right : std::array<double, 3>{-right[0], right[1], -right[2]};
+}
 
 /// q(φ) = mean + Σ_{k=1..H} (cos_k cos kφ + sin_k sin kφ), with the stride phase φ = 2π t / T.
 struct FourierSeries {
