@@ -231,8 +231,7 @@ TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
 // more than twice that span.
 TEST(Filter, TaskSpaceReferenceKeepsTheTorsoUpright) {
   const Inputs& in = inputs();
-  motion::Motion robot_legs = capture::solve_task_space(in.biped.model, motion::builtin_walk().sample()).to_motion();
-  robot_legs.period_s = motion::builtin_walk().period_s;
+  const motion::Motion robot_legs = capture::solve_task_space(in.biped.model, motion::builtin_walk().sample()).to_motion();
   const retarget::RobotTrajectory task = retarget::retarget(retarget::human_leg_coordinates(robot_legs, in.robot), in.robot, {});
   const filter::FilterResult r = filter::runFilter(in.biped, in.robot.servos, task, filter::FilterOptions());
   ASSERT_TRUE(r.passed) << r.failure;

@@ -57,6 +57,7 @@ motion::Motion MarkerIkResult::to_motion() const {
   motion::Motion m;
   m.source = source;
   m.time_s = time_s;
+  m.period_s = period_s;
   m.column_names = joint_names;
   m.column_units.assign(joint_names.size(), motion::CoordinateUnit::kRadian);
   m.columns.assign(joint_names.size(), std::vector<double>(time_s.size()));
@@ -91,8 +92,8 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
   for (std::size_t s = 0; s < kSides; ++s) {
     robot_hip[s] = dynamics::framePlacement(robot, data, legs[s].hip_frame).translation;
     {
-      const Vector3 ankle = dynamics::framePlacement(robot, data, legs[s].frame[1]).translation;
-      const Vector3 toe = dynamics::framePlacement(robot, data, legs[s].frame[2]).act(legs[s].offset_m[2]);
+      const Vector3 ankle = dynamics::framePlacement(robot, data, legs[s].ankle_frame).translation;
+      const Vector3 toe = dynamics::framePlacement(robot, data, legs[s].sole_frame).act(legs[s].offset_m[2]);
       robot_foot_pitch_rad[s] = downward_pitch_rad(toe - ankle, Vector3::UnitZ());
     }
     Vector3 previous = robot_hip[s];

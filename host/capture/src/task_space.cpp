@@ -117,6 +117,7 @@ MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Moti
   MarkerIkResult result;
   result.source = stride.source;
   result.time_s = stride.time_s;
+  result.period_s = stride.period_s;
   result.robot_segment_m = {thigh_m[0].norm(), shank_m[0].norm(), 0.0};
   IkResultRecorder recorder(result, kTargetNames);
   // Determined (six joints, six coordinates): no pull towards the neutral pose, a tiny warm-start term.

@@ -51,13 +51,11 @@ gait::motion::Motion task_space_stride(const gait::motion::Motion& stride, const
                                        const std::string& urdf_path, std::string* note) {
   const gait::dynamics::Model model = gait::dynamics::buildModelFromUrdf(urdf_path);
   const gait::capture::MarkerIkResult solved = gait::capture::solve_task_space(model, stride);
-  gait::motion::Motion robot_legs = solved.to_motion();
-  robot_legs.period_s = stride.period_s;
   double max_m = 0.0;
   for (const gait::capture::TargetResidual& target : solved.targets) max_m = std::max(max_m, target.max_m);
   *note = format("reference task space: torso upright, stance sole flat, swing sole tilted as the human foot; the "
                  "robot's soles within %.3f mm of their targets", 1e3 * max_m);
-  return gait::retarget::human_leg_coordinates(robot_legs, robot);
+  return gait::retarget::human_leg_coordinates(solved.to_motion(), robot);
 }
 
 std::string default_urdf_path() { return GAIT_DEFAULT_URDF; }

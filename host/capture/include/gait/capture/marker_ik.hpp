@@ -104,8 +104,10 @@ struct MarkerIkResult {
   std::array<double, 2> foot_yaw_removed_rad{};  ///< median outward yaw of the human foot vectors, right, left
   std::array<double, 2> foot_pitch_added_rad{};  ///< downward pitch added to the human foot vectors, right, left
   std::size_t total_iterations = 0;
+  /// > 0 when the frames are one period of a cycle (solve_task_space); 0 for a recording.
+  double period_s = 0.0;
 
-  /// The joint trajectories as a Motion (columns named after the URDF joints, radians).
+  /// The joint trajectories as a Motion (columns named after the URDF joints, radians; period_s kept).
   motion::Motion to_motion() const;
 };
 

@@ -38,9 +38,9 @@ struct TaskSpaceOptions {
 /// Solves the robot's legs for the task-space targets of every frame of `stride`: one period of a
 /// symmetric walk (period_s set) whose phase 0 is the right heel strike, with the columns `<c>_r` and
 /// `<c>_l` of every motion::kLegCoordinates entry in radians (GaitCycle::sample()). The result's
-/// `targets` are each leg's ankle, sole-front and sole-side points, `robot_segment_m` thigh and shank; no
-/// foot yaw is taken out or pitch added. The model needs the Bioloid leg joints and links (as solve_marker_ik). Throws
-/// InputError naming the motion for a missing column.
+/// `targets` are each leg's ankle, sole-front and sole-side points, `robot_segment_m` thigh and shank,
+/// `period_s` the stride's; no foot yaw is taken out or pitch added. The model needs the Bioloid leg
+/// joints and links (as solve_marker_ik). Throws InputError naming the motion for a missing column.
 MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Motion& stride, const TaskSpaceOptions& options = {});
 
 }  // namespace gait::capture
