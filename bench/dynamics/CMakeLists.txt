@@ -13,6 +13,7 @@ target_include_directories(bench_dynamics SYSTEM PRIVATE "${GAIT_PINOCCHIO_PREFI
 # The wheel's Pinocchio with Debian's Eigen: Boost.MPL limits and its precompiled instantiations.
 target_compile_definitions(bench_dynamics PRIVATE BOOST_MPL_LIMIT_LIST_SIZE=30 BOOST_MPL_LIMIT_VECTOR_SIZE=30
                            BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
-                           "GAIT_BIOLOID_URDF=\"${GAIT_BIOLOID_URDF}\"")
-target_link_libraries(bench_dynamics PRIVATE gait_dynamics "${GAIT_PINOCCHIO_LIBRARY}")
+                           "GAIT_BIOLOID_URDF=\"${GAIT_BIOLOID_URDF}\""
+                           "GAIT_BIOLOID_SERVO_MAP=\"${GAIT_BIOLOID_MODEL_DIR}/servo_map.csv\"")
+target_link_libraries(bench_dynamics PRIVATE gait_dynamics gait_robot "${GAIT_PINOCCHIO_LIBRARY}")
 set_target_properties(bench_dynamics PROPERTIES BUILD_RPATH "${GAIT_PINOCCHIO_PREFIX}/lib")

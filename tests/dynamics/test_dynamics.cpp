@@ -15,6 +15,7 @@
 #include "gait/dynamics/contact.hpp"
 #include "gait/dynamics/crba.hpp"
 #include "gait/dynamics/rnea.hpp"
+#include "gait/robot/robot.hpp"
 
 #include "../common/allocation_counter.hpp"  // this binary's operator new counts
 
@@ -39,7 +40,7 @@ std::string urdfPath() { return GAIT_BIOLOID_URDF; }
 
 class Dynamics : public ::testing::Test {
  protected:
-  Dynamics() : biped_(gd::loadBioloid(urdfPath())), rng_(kSeed) {}
+  Dynamics() : biped_(gait::robot::load_robot(urdfPath(), GAIT_BIOLOID_SERVO_MAP).biped), rng_(kSeed) {}
 
   const gd::Model& model() const { return biped_.model; }
   int nj() const { return biped_.nj(); }
@@ -392,57 +393,6 @@ TEST_F(Dynamics, HotPathDoesNotAllocate) {
     gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, stance, q_b, qd_b, qdd_b);
   });
   EXPECT_EQ(allocations, 0);  // -1: the counter saw no deliberate allocation
-}
-
-// ---- bad URDFs
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string writeTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
-std::string loadError(const std::string& path) {
-  try {
-    gd::loadBioloid(path);
-  } catch (const gd::ModelError& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
-// Protects the bad-input contract: each broken URDF gives one line naming the file and the problem.
-TEST(BadUrdf, ErrorsNameTheFileAndTheProblem) {
-  const std::string urdf = readFile(urdfPath());
-  ASSERT_FALSE(urdf.empty());
-  const std::string missing = ::testing::TempDir() + "no_such.urdf";
-  EXPECT_EQ(loadError(missing), missing + ": cannot open the file");
-
-  const std::string not_xml = writeTemp("not_xml.urdf", "this is not a robot");
-  EXPECT_EQ(loadError(not_xml), not_xml + ": not a valid URDF (urdfdom could not parse it)");
-
-  const std::string no_knee = writeTemp("no_knee.urdf", replaced(urdf, "\"r_knee_joint\"", "\"r_knee_renamed\""));
-  EXPECT_EQ(loadError(no_knee), no_knee + ": joint 'r_knee_joint' is missing");
-
-  const std::string no_sole = writeTemp("no_sole.urdf", replaced(urdf, "\"l_sole_link\"", "\"l_plate_link\""));
-  EXPECT_EQ(loadError(no_sole), no_sole + ": sole link 'l_sole_link' is missing");
-
-  const std::string prismatic = writeTemp(
-      "prismatic.urdf", replaced(urdf, "<joint name=\"l_elbow_joint\" type=\"revolute\">", "<joint name=\"l_elbow_joint\" type=\"prismatic\">"));
-  EXPECT_EQ(loadError(prismatic), prismatic + ": joint 'l_elbow_joint' (child of 'l_upper_arm_link') is not revolute, "
-                                              "continuous or fixed; only those are supported");
 }
 
 }  // namespace

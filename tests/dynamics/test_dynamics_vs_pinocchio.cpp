@@ -12,6 +12,7 @@
 #include "gait/dynamics/contact.hpp"
 #include "gait/dynamics/crba.hpp"
 #include "gait/dynamics/rnea.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gd = gait::dynamics;
 using Eigen::MatrixXd;
@@ -88,7 +89,7 @@ struct Reference {
   Oracle oracle;
   std::vector<int> perm_v;  // ours[k] = pinocchio[perm_v[k]] for velocity-space indices
 
-  Reference() : biped(gd::loadBioloid(GAIT_BIOLOID_URDF)), oracle(readOracle(GAIT_PINOCCHIO_ORACLE)) {
+  Reference() : biped(gait::robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP).biped), oracle(readOracle(GAIT_PINOCCHIO_ORACLE)) {
     const gd::Model& model = biped.model;
     if (static_cast<int>(oracle.joints.size()) != model.njoints())
       throw std::runtime_error("the oracle and the model have different joint counts");

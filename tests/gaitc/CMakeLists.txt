@@ -21,9 +21,10 @@ endif()
 
 # gaitc dynamics against the library called directly, the standing-robot physics, the bad-input rules.
 add_executable(test_gaitc_dynamics test_gaitc_dynamics.cpp)
-target_link_libraries(test_gaitc_dynamics PRIVATE gait_dynamics gait_common GTest::gtest_main gait_host_warnings)
+target_link_libraries(test_gaitc_dynamics PRIVATE gait_dynamics gait_robot gait_common GTest::gtest_main gait_host_warnings)
 add_dependencies(test_gaitc_dynamics gaitc)
 target_compile_definitions(test_gaitc_dynamics PRIVATE
   GAITC_PATH="$<TARGET_FILE:gaitc>" GAIT_BIOLOID_URDF="${GAIT_BIOLOID_URDF}"
+  "GAIT_BIOLOID_SERVO_MAP=\"${GAIT_BIOLOID_MODEL_DIR}/servo_map.csv\""
   GAIT_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
 gtest_discover_tests(test_gaitc_dynamics)

@@ -11,7 +11,7 @@ namespace {
 
 std::string load_error(const std::string& path) {
   try {
-    gait::robot::load_robot_model(path);
+    gait::robot::load_urdf(path).model;
   } catch (const gait::InputError& error) {
     return error.what();
   }
@@ -23,7 +23,7 @@ std::string load_error(const std::string& path) {
 // The project's URDF loads with its 18 revolute joints, their limits, and axes expressed in the torso
 // frame (the model README: pitch +y both sides, roll -x right / +x left, yaw -z right / +z left).
 TEST(RobotModel, LoadsTheProjectUrdfWithAxesInTheRootFrame) {
-  const gait::robot::RobotModel model = gait::robot::load_robot_model(test_support::model_file("bioloid_typea.urdf"));
+  const gait::robot::RobotModel model = gait::robot::load_urdf(test_support::model_file("bioloid_typea.urdf")).model;
   EXPECT_EQ(model.root_link, "torso_link");
   EXPECT_EQ(model.joints.size(), 18u);
   const gait::robot::RobotJoint* knee = model.find_joint("r_knee_joint");
@@ -49,7 +49,7 @@ TEST(RobotModel, ComposesOriginRotationsDownTheChain) {
   <joint name="second" type="revolute"><parent link="a"/><child link="b"/>
     <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>)");
-  const gait::robot::RobotModel model = gait::robot::load_robot_model(path);
+  const gait::robot::RobotModel model = gait::robot::load_urdf(path).model;
   EXPECT_TRUE(model.find_joint("first")->axis_in_root.isApprox(Eigen::Vector3d(1, 0, 0)));
   EXPECT_TRUE(model.find_joint("second")->axis_in_root.isApprox(Eigen::Vector3d(0, -1, 0), 1e-12));
 }

@@ -15,7 +15,7 @@ using gait::robot::ServoChannel;
 
 const gait::robot::RobotModel& project_model() {
   static const gait::robot::RobotModel model =
-      gait::robot::load_robot_model(test_support::model_file("bioloid_typea.urdf"));
+      gait::robot::load_urdf(test_support::model_file("bioloid_typea.urdf")).model;
   return model;
 }
 

@@ -48,7 +48,7 @@ MarkerSet read_capture_points(const std::string& path, CaptureFormat format, dou
   throw InputError(path, "unknown capture format");
 }
 
-CaptureWalk solve_capture_walk(const dynamics::Model& robot, const MarkerSet& markers) {
+CaptureWalk solve_capture_walk(const robot::Robot& robot, const MarkerSet& markers) {
   CaptureWalk walk;
   walk.layout = &detect_gait_layout(markers);
   walk.ik_map = find_ik_map(markers);

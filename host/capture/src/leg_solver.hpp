@@ -1,5 +1,5 @@
 #pragma once
-// One Bioloid leg solved onto three target points by projected Levenberg–Marquardt over host/dynamics'
+// One robot leg solved onto three target points by projected Levenberg–Marquardt over host/dynamics'
 // forward kinematics: the solver behind the marker IK (eq. 18, marker_ik.cpp) and the task-space
 // reference (task_space.cpp), which differ only in the points they aim at. Internal to gait_capture.
 
@@ -13,11 +13,12 @@
 #include "gait/capture/marker_ik.hpp"
 #include "gait/common/error.hpp"
 #include "gait/dynamics/kinematics.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gait::capture::detail {
 
 constexpr std::size_t kSides = 2;
-constexpr int kLegJoints = 6;
+constexpr int kLegJoints = static_cast<int>(robot::kLegJointCount);
 constexpr int kLegTargets = 3;  // three points fix a foot; the marker IK aims knee, ankle and toe
 constexpr int kResiduals = 3 * kLegTargets;
 constexpr const char* kSideNames[kSides] = {"right", "left"};
@@ -35,22 +36,6 @@ using LegVector = Eigen::Matrix<double, kLegJoints, 1>;
 using ResidualVector = Eigen::Matrix<double, kResiduals, 1>;
 using LegJacobian = Eigen::Matrix<double, kResiduals, kLegJoints>;
 
-// The Bioloid leg as the URDF names it (models/bioloid_typea/bioloid_typea.urdf): six joints from the
-// torso down, and the links whose origins are the hip, knee and ankle, and the sole frame.
-struct LegNames {
-  std::array<const char*, kLegJoints> joints;
-  const char* hip_link;
-  const char* knee_link;
-  const char* ankle_link;
-  const char* sole_link;
-};
-constexpr std::array<LegNames, kSides> kBioloidLegs = {{
-    {{"r_hip_twist_joint", "r_hip_lateral_joint", "r_hip_swing_joint", "r_knee_joint", "r_ankle_swing_joint", "r_ankle_lateral_joint"},
-     "r_hip_lateral_link", "r_lower_leg_link", "r_ankle_lateral_link", "r_sole_link"},
-    {{"l_hip_twist_joint", "l_hip_lateral_joint", "l_hip_swing_joint", "l_knee_joint", "l_ankle_swing_joint", "l_ankle_lateral_joint"},
-     "l_hip_lateral_link", "l_lower_leg_link", "l_ankle_lateral_link", "l_sole_link"},
-}};
-
 struct RobotLeg {
   std::array<int, kLegJoints> q_index{}, v_index{};
   LegVector lower_rad, upper_rad;
@@ -61,30 +46,34 @@ struct RobotLeg {
   std::array<double, kLegTargets> target_scale{1.0, 1.0, 1.0};
 };
 
-// The leg's joints and frames; its three target points start at the knee, ankle and sole origins.
-inline RobotLeg robot_leg(const dynamics::Model& robot, const LegNames& names) {
+// The leg's joints and frames (from the robot description: hip, knee and ankle at the origins of the hip
+// roll's, the knee's and the ankle roll's links); its three target points start at the knee, ankle and sole.
+inline RobotLeg robot_leg(const robot::Robot& robot, std::size_t side) {
+  const dynamics::Model& multibody = robot.biped.model;
+  const robot::Leg& description = robot.legs[side];
   RobotLeg leg;
-  for (int j = 0; j < kLegJoints; ++j) {
-    const int body = robot.bodyIndex(names.joints[static_cast<std::size_t>(j)]);
-    if (body < 0) throw InputError(robot.source, std::string("no joint '") + names.joints[static_cast<std::size_t>(j)] + "' (needed for the leg IK)");
-    const auto& b = robot.bodies[static_cast<std::size_t>(body)];
-    leg.q_index[static_cast<std::size_t>(j)] = b.idx_q;
-    leg.v_index[static_cast<std::size_t>(j)] = b.idx_v;
-    leg.lower_rad[j] = b.lower_rad;
-    leg.upper_rad[j] = b.upper_rad;
+  for (std::size_t j = 0; j < robot::kLegJointCount; ++j) {
+    const auto& body = multibody.bodies[static_cast<std::size_t>(description.joint[j]) + 1];
+    leg.q_index[j] = body.idx_q;
+    leg.v_index[j] = body.idx_v;
+    leg.lower_rad[static_cast<int>(j)] = body.lower_rad;
+    leg.upper_rad[static_cast<int>(j)] = body.upper_rad;
   }
-  const auto frame = [&robot](const char* link) {
-    const int index = robot.frameIndex(link);
-    if (index < 0) throw InputError(robot.source, std::string("no link '") + link + "' (needed for the leg IK)");
-    return index;
+  // A body's link is its first frame: the joint's own frame.
+  const auto link_frame = [&](robot::LegJoint joint) {
+    return multibody.frameIndex(multibody.bodies[static_cast<std::size_t>(description.joint[joint]) + 1].link_name);
   };
-  leg.hip_frame = frame(names.hip_link);
-  leg.frame = {frame(names.knee_link), frame(names.ankle_link), frame(names.sole_link)};
+  leg.hip_frame = link_frame(robot::kHipRoll);
+  leg.frame = {link_frame(robot::kKnee), link_frame(robot::kAnkleRoll), description.sole_frame};
   leg.knee_frame = leg.frame[0];
   leg.ankle_frame = leg.frame[1];
   leg.sole_frame = leg.frame[2];
   leg.offset_m = {Vector3::Zero(), Vector3::Zero(), Vector3::Zero()};  // Eigen leaves a default vector unset
   return leg;
+}
+
+inline std::array<RobotLeg, kSides> robot_legs(const robot::Robot& robot) {
+  return {robot_leg(robot, robot::kRightLeg), robot_leg(robot, robot::kLeftLeg)};
 }
 
 // Solves one leg at one frame. The robot's base stays at the identity, so world = robot pelvis frame.
@@ -172,9 +161,11 @@ class LegSolver {
 // solved legs, and the per-target rms once every frame is in.
 class IkResultRecorder {
  public:
-  IkResultRecorder(MarkerIkResult& result, const std::array<const char*, kLegTargets>& target_names) : result_(result) {
-    for (const LegNames& names : kBioloidLegs)
-      for (const char* joint : names.joints) result_.joint_names.emplace_back(joint);
+  IkResultRecorder(MarkerIkResult& result, const robot::Robot& robot,
+                   const std::array<const char*, kLegTargets>& target_names)
+      : result_(result) {
+    for (const robot::Leg& leg : robot.legs)
+      for (int coordinate : leg.joint) result_.joint_names.push_back(robot.coordinate_name(coordinate));
     result_.frames_at_limit.assign(result_.joint_names.size(), 0);
     for (std::size_t s = 0; s < kSides; ++s)
       for (const char* target : target_names) result_.targets.push_back({std::string(kSideNames[s]) + " " + target, 0.0, 0.0, 0});

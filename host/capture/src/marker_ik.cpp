@@ -66,19 +66,20 @@ motion::Motion MarkerIkResult::to_motion() const {
   return m;
 }
 
-MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& markers, const IkMarkerMap& map,
+MarkerIkResult solve_marker_ik(const robot::Robot& robot, const MarkerSet& markers, const IkMarkerMap& map,
                                const Point3_m& up_lab, const MarkerIkOptions& options) {
-  std::array<RobotLeg, kSides> legs{robot_leg(robot, kBioloidLegs[0]), robot_leg(robot, kBioloidLegs[1])};
+  const dynamics::Model& multibody = robot.biped.model;
+  std::array<RobotLeg, kSides> legs = robot_legs(robot);
   for (RobotLeg& leg : legs) leg.offset_m[2] = Vector3(options.robot_toe_ahead_of_sole_m, 0.0, 0.0);
   MarkerIkResult result;
   result.source = markers.source;
   result.time_s = markers.time_s;
-  IkResultRecorder recorder(result, kTargetNames);
+  IkResultRecorder recorder(result, robot, kTargetNames);
 
   // Robot geometry at the neutral pose: hip points and segment lengths (the same for both legs).
-  Eigen::VectorXd q_full = dynamics::neutralConfiguration(robot);
-  dynamics::Data data(robot);
-  dynamics::forwardKinematics(robot, data, q_full);
+  Eigen::VectorXd q_full = dynamics::neutralConfiguration(multibody);
+  dynamics::Data data(multibody);
+  dynamics::forwardKinematics(multibody, data, q_full);
   std::array<Vector3, kSides> robot_hip;
   std::array<double, kLegTargets> segment_m{};
   std::array<double, kSides> robot_foot_pitch_rad{};
@@ -90,15 +91,15 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
   // abduction and rotation small, so the pelvis' lateral axis stands in for each segment's flexion axis.
   std::array<Eigen::Matrix3d, kLegTargets - 1> segment_tilt{};
   for (std::size_t s = 0; s < kSides; ++s) {
-    robot_hip[s] = dynamics::framePlacement(robot, data, legs[s].hip_frame).translation;
+    robot_hip[s] = dynamics::framePlacement(multibody, data, legs[s].hip_frame).translation;
     {
-      const Vector3 ankle = dynamics::framePlacement(robot, data, legs[s].ankle_frame).translation;
-      const Vector3 toe = dynamics::framePlacement(robot, data, legs[s].sole_frame).act(legs[s].offset_m[2]);
+      const Vector3 ankle = dynamics::framePlacement(multibody, data, legs[s].ankle_frame).translation;
+      const Vector3 toe = dynamics::framePlacement(multibody, data, legs[s].sole_frame).act(legs[s].offset_m[2]);
       robot_foot_pitch_rad[s] = downward_pitch_rad(toe - ankle, Vector3::UnitZ());
     }
     Vector3 previous = robot_hip[s];
     for (int t = 0; t < kLegTargets; ++t) {
-      const auto placement = dynamics::framePlacement(robot, data, legs[s].frame[static_cast<std::size_t>(t)]);
+      const auto placement = dynamics::framePlacement(multibody, data, legs[s].frame[static_cast<std::size_t>(t)]);
       const Vector3 point = placement.act(legs[s].offset_m[static_cast<std::size_t>(t)]);
       segment_m[static_cast<std::size_t>(t)] = (point - previous).norm();
       if (t < kLegTargets - 1) {
@@ -167,7 +168,7 @@ MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& ma
     }
   }
 
-  std::array<LegSolver, kSides> solvers{LegSolver(robot, legs[0], options), LegSolver(robot, legs[1], options)};
+  std::array<LegSolver, kSides> solvers{LegSolver(multibody, legs[0], options), LegSolver(multibody, legs[1], options)};
   std::array<LegVector, kSides> q_warm{LegVector::Zero(), LegVector::Zero()};
   for (std::size_t k = 0; k < markers.frame_count(); ++k) {
     const Eigen::Matrix3d pelvis = pelvis_from_lab(k);

@@ -74,13 +74,14 @@ double tilt_share(Side side, double t_s, double period_s) {
 
 }  // namespace
 
-MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Motion& stride, const TaskSpaceOptions& options) {
+MarkerIkResult solve_task_space(const robot::Robot& robot, const motion::Motion& stride, const TaskSpaceOptions& options) {
   if (!(stride.period_s > 0.0)) throw std::invalid_argument("solve_task_space: the motion must be one period of a cycle");
   // Each leg is solved twice per frame. The sole's pose alone (ankle and two sole points: six
   // coordinates for six joints) has two solutions, the knee bent either side of the leg's longest
   // reach; so the first solve aims at the knee too, which picks the human's, and the second, from there,
   // puts the sole exactly.
-  std::array<RobotLeg, kSides> legs{robot_leg(robot, kBioloidLegs[0]), robot_leg(robot, kBioloidLegs[1])};
+  const dynamics::Model& multibody = robot.biped.model;
+  std::array<RobotLeg, kSides> legs = robot_legs(robot);
   std::array<RobotLeg, kSides> branch_legs = legs;
   const double lever_m = options.sole_point_lever_m;
   for (std::size_t s = 0; s < kSides; ++s) {
@@ -95,15 +96,15 @@ MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Moti
 
   // The robot's segments at q = 0 (its straight leg, as for the retarget and the marker IK): hip → knee,
   // knee → ankle, and ankle → sole in the sole's frame.
-  Eigen::VectorXd q_full = dynamics::neutralConfiguration(robot);
-  dynamics::Data data(robot);
-  dynamics::forwardKinematics(robot, data, q_full);
+  Eigen::VectorXd q_full = dynamics::neutralConfiguration(multibody);
+  dynamics::Data data(multibody);
+  dynamics::forwardKinematics(multibody, data, q_full);
   std::array<Vector3, kSides> robot_hip, thigh_m, shank_m, sole_from_ankle_m;
   for (std::size_t s = 0; s < kSides; ++s) {
-    robot_hip[s] = dynamics::framePlacement(robot, data, legs[s].hip_frame).translation;
-    const Vector3 knee = dynamics::framePlacement(robot, data, legs[s].knee_frame).translation;
-    const Vector3 ankle = dynamics::framePlacement(robot, data, legs[s].ankle_frame).translation;
-    const auto sole = dynamics::framePlacement(robot, data, legs[s].sole_frame);
+    robot_hip[s] = dynamics::framePlacement(multibody, data, legs[s].hip_frame).translation;
+    const Vector3 knee = dynamics::framePlacement(multibody, data, legs[s].knee_frame).translation;
+    const Vector3 ankle = dynamics::framePlacement(multibody, data, legs[s].ankle_frame).translation;
+    const auto sole = dynamics::framePlacement(multibody, data, legs[s].sole_frame);
     thigh_m[s] = knee - robot_hip[s];
     shank_m[s] = ankle - knee;
     sole_from_ankle_m[s] = sole.rotation.transpose() * (sole.translation - ankle);
@@ -119,14 +120,14 @@ MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Moti
   result.time_s = stride.time_s;
   result.period_s = stride.period_s;
   result.robot_segment_m = {thigh_m[0].norm(), shank_m[0].norm(), 0.0};
-  IkResultRecorder recorder(result, kTargetNames);
+  IkResultRecorder recorder(result, robot, kTargetNames);
   // Determined (six joints, six coordinates): no pull towards the neutral pose, a tiny warm-start term.
   MarkerIkOptions solver_options;
   solver_options.twist_roll_weight_m2_per_rad2 = 0.0;
   solver_options.warm_start_weight_m2_per_rad2 = kWarmStartWeight_m2_per_rad2;
-  std::array<LegSolver, kSides> solvers{LegSolver(robot, legs[0], solver_options), LegSolver(robot, legs[1], solver_options)};
-  std::array<LegSolver, kSides> branch_solvers{LegSolver(robot, branch_legs[0], solver_options),
-                                               LegSolver(robot, branch_legs[1], solver_options)};
+  std::array<LegSolver, kSides> solvers{LegSolver(multibody, legs[0], solver_options), LegSolver(multibody, legs[1], solver_options)};
+  std::array<LegSolver, kSides> branch_solvers{LegSolver(multibody, branch_legs[0], solver_options),
+                                               LegSolver(multibody, branch_legs[1], solver_options)};
   std::array<LegVector, kSides> q_warm{LegVector::Zero(), LegVector::Zero()};
   for (std::size_t k = 0; k < stride.frame_count(); ++k) {
     for (std::size_t s = 0; s < kSides; ++s) {

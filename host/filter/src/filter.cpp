@@ -40,12 +40,11 @@ std::string fixed(double v, int decimals) {
 std::vector<double> crouchStart(const StepProblem& problem) {
   const int K = problem.config().control_points;
   std::vector<double> x(problem.variable_count(), 0.0);
-  for (int j = 0; j < kLegJointCount; ++j) {
-    const std::string name = legJointNames()[j];
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     double q = 0.0;
-    if (name.find("hip_swing") != std::string::npos) q = kCrouchHipRad;
-    if (name.find("knee") != std::string::npos) q = kCrouchKneeRad;
-    if (name.find("ankle_swing") != std::string::npos) q = kCrouchAnkleRad;
+    if (legJointOf(j) == robot::kHipPitch) q = kCrouchHipRad;
+    if (legJointOf(j) == robot::kKnee) q = kCrouchKneeRad;
+    if (legJointOf(j) == robot::kAnklePitch) q = kCrouchAnkleRad;
     for (int k = 0; k < K; ++k) x[j * K + k] = q;
   }
   return x;
@@ -68,8 +67,9 @@ void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
 
 }  // namespace
 
-FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& servos,
-                       const retarget::RobotTrajectory& raw, const FilterOptions& options, const LogFn& log) {
+FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajectory& raw, const FilterOptions& options,
+                       const LogFn& log) {
+  const dynamics::Biped& biped = robot.biped;
   const auto say = [&](const std::string& line) {
     if (log) log(line);
   };
@@ -81,7 +81,7 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
   result.human_step_s = 0.5 * raw.human_period_s;
   result.froude_step_s = result.human_step_s * std::sqrt(kRobotLegLengthM / kHumanLegLengthM);
 
-  const RetargetReference reference(raw, model, T);
+  const RetargetReference reference(raw, robot, T);
   const StateFn reference_state = [&](double t, double* q, double* qd, double* qdd) {
     reference.state(t, q, qd, qdd);
     return strideSupport(t, T, S);
@@ -92,7 +92,7 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
   StepConfig config = options.step;
   std::vector<double> x;
   for (int round = 0; round <= options.refinements; ++round) {
-    StepProblem problem(biped, config, reference.stepFunction());
+    StepProblem problem(robot, config, reference.stepFunction());
     say("filter: round " + std::to_string(round) + ", " + std::to_string(problem.variable_count()) + " variables, " +
         std::to_string(config.collocation_points) + " collocation points, torque margin " +
         fixed(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed(1000 * config.zmp_margin_m, 1) +
@@ -130,15 +130,15 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
       if (worst != nullptr && worst->joint >= 0) {
         // Torque rows name a model joint; velocity and periodicity rows a leg joint.
         const bool model_joint = worst->kind == ConstraintKind::kTorque;
-        text << " of " << (model_joint ? model.bodies[worst->joint + 1].joint_name : std::string(legJointNames()[worst->joint]));
+        text << " of " << robot.coordinate_name(model_joint ? worst->joint : problem.legModelIndex()[worst->joint]);
       }
       if (worst != nullptr && worst->time_s >= 0.0) text << " at t = " << fixed(worst->time_s, 3) << " s";
       if (worst != nullptr) text << ", " << v * worst->scale << " " << worst->unit << " beyond its limit";
       result.failure = text.str();
       return result;
     }
-    std::vector<std::uint8_t> table = writeStrideTable(problem, x, servos, options.table_name, options.tick_us);
-    TablePlayer player(table, servos, model);
+    std::vector<std::uint8_t> table = writeStrideTable(problem, x, robot, {options.tick_us, options.table_name});
+    TablePlayer player(table, robot);
     double disagreement = 0.0;
     const StateFn played = [&](double t, double* q, double* qd, double* qdd) {
       disagreement = player.state(static_cast<std::uint32_t>(std::llround(t * kMicrosPerSecond)), q, qd, qdd);
@@ -273,7 +273,7 @@ std::string reportJson(const FilterResult& r, const FilterOptions& options) {
   o << "  \"human_step_s\": " << number(r.human_step_s) << ",\n";
   o << "  \"froude_step_s\": " << number(r.froude_step_s) << ",\n";
   o << "  \"control_points_per_joint\": " << options.step.control_points << ",\n";
-  o << "  \"variables\": " << kLegJointCount * options.step.control_points << ",\n";
+  o << "  \"variables\": " << kFilteredJointCount * options.step.control_points << ",\n";
   o << "  \"collocation_points\": " << r.final_config.collocation_points << ",\n";
   o << "  \"refinements\": " << r.refinements_used << ",\n";
   o << "  \"torque_max_nm\": " << number(options.step.torque_max_nm) << ",\n";

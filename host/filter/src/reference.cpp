@@ -4,9 +4,10 @@
 
 namespace gait::filter {
 
-RetargetReference::RetargetReference(const retarget::RobotTrajectory& trajectory, const dynamics::Model& model,
+RetargetReference::RetargetReference(const retarget::RobotTrajectory& trajectory, const robot::Robot& robot,
                                      double step_s)
-    : step_s_(step_s), time_scale_(trajectory.period_s / (2.0 * step_s)) {
+    : step_s_(step_s), time_scale_(trajectory.period_s / (2.0 * step_s)), leg_model_index_(filteredCoordinates(robot)) {
+  const dynamics::Model& model = robot.biped.model;
   if (!(step_s > 0.0)) throw std::invalid_argument("the step time must be positive");
   splines_.resize(model.bodies.size() - 1, nullptr);
   for (std::size_t i = 1; i < model.bodies.size(); ++i) {
@@ -16,7 +17,6 @@ RetargetReference::RetargetReference(const retarget::RobotTrajectory& trajectory
       throw std::invalid_argument("the retarget of " + trajectory.source + " has no trajectory for " +
                                   model.bodies[i].joint_name);
   }
-  for (int j = 0; j < kLegJointCount; ++j) leg_model_index_[j] = model.bodyIndex(legJointNames()[j]) - 1;
 }
 
 double RetargetReference::leg(int leg_joint, double t_s) const {

@@ -11,7 +11,7 @@ namespace {
 
 // AutoDiff directions: q, q̇, q̈ of the 12 leg joints. A fixed size keeps the derivative vectors on the
 // stack, so the point evaluation never touches the heap.
-constexpr int kStateDerivs = 3 * kLegJointCount;
+constexpr int kStateDerivs = 3 * kFilteredJointCount;
 using Derivs = Eigen::Matrix<double, kStateDerivs, 1>;
 using AD = Eigen::AutoDiffScalar<Derivs>;
 
@@ -39,12 +39,11 @@ constexpr std::array<double, 5> kGaussWeight = {0.5688888888888889, 0.4786286704
 
 }  // namespace
 
-const std::array<const char*, kLegJointCount>& legJointNames() {
-  static const std::array<const char*, kLegJointCount> names = {
-      "r_hip_twist_joint", "l_hip_twist_joint", "r_hip_lateral_joint", "l_hip_lateral_joint",
-      "r_hip_swing_joint", "l_hip_swing_joint", "r_knee_joint",        "l_knee_joint",
-      "r_ankle_swing_joint", "l_ankle_swing_joint", "r_ankle_lateral_joint", "l_ankle_lateral_joint"};
-  return names;
+std::array<int, kFilteredJointCount> filteredCoordinates(const robot::Robot& robot) {
+  std::array<int, kFilteredJointCount> coordinates{};
+  for (int j = 0; j < kFilteredJointCount; ++j)
+    coordinates[static_cast<std::size_t>(j)] = robot.legs[static_cast<std::size_t>(j & 1)].joint[legJointOf(j)];
+  return coordinates;
 }
 
 const char* constraintKindName(ConstraintKind kind) {
@@ -99,8 +98,12 @@ int pointRows(int nj) { return rowEquality(nj) + kSolePlacementRows; }
 constexpr int kFirstRelativePlacementRow = 3;
 }  // namespace
 
-StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config, const ReferenceFn& reference)
-    : biped_(biped), config_(config), spline_(config.step_s, config.control_points) {
+StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, const ReferenceFn& reference)
+    : biped_(robot.biped),
+      mirror_(robot.mirror),
+      config_(config),
+      spline_(config.step_s, config.control_points),
+      leg_model_index_(filteredCoordinates(robot)) {
   const dynamics::Model& model = biped_.model;
   const int nj = biped_.nj();
   if (config.collocation_points < kMinCollocationPoints || config.collocation_points % 2 == 0)
@@ -112,23 +115,15 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
     throw std::invalid_argument("the ZMP margin must be non-negative and leave part of the sole");
   if (!(config.double_support_s >= 0.0) || !(config.double_support_s < 0.5 * config.step_s))
     throw std::invalid_argument("the double-support phase must be at least 0 and shorter than half the step");
-  for (int j = 0; j < kLegJointCount; ++j) {
-    const int body = model.bodyIndex(legJointNames()[j]);
-    if (body < 0) throw std::invalid_argument(model.source + ": the leg joint " + legJointNames()[j] + " is missing");
-    leg_model_index_[j] = body - 1;
-  }
   if (config_.fixed_q_b.empty()) config_.fixed_q_b.assign(nj, 0.0);
   if (static_cast<int>(config_.fixed_q_b.size()) != nj)
     throw std::invalid_argument("the fixed pose has " + std::to_string(config_.fixed_q_b.size()) + " joints, the model " +
                                 std::to_string(nj));
-  // The mirror map swaps r_/l_ joints; the fixed joints must be their own mirror image.
+  // The joints the filter does not move must be their own mirror image.
   for (int m = 0; m < nj; ++m) {
-    const std::string& name = model.bodies[m + 1].joint_name;
-    if (name.rfind("r_", 0) != 0) continue;
-    const int partner = model.bodyIndex("l_" + name.substr(2));
-    if (partner > 0 && std::abs(config_.fixed_q_b[m] - config_.fixed_q_b[partner - 1]) > 0.0 &&
-        std::find(leg_model_index_.begin(), leg_model_index_.end(), m) == leg_model_index_.end())
-      throw std::invalid_argument("the arm pose is not mirror symmetric at " + name);
+    const bool filtered = std::find(leg_model_index_.begin(), leg_model_index_.end(), m) != leg_model_index_.end();
+    if (!filtered && config_.fixed_q_b[m] != config_.fixed_q_b[mirror_[m]])
+      throw std::invalid_argument("the arm pose is not mirror symmetric at " + model.bodies[m + 1].joint_name);
   }
   weight_n_ = model.totalMass() * kGravityM_s2;
   const int K = config.control_points;
@@ -138,7 +133,7 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   // Bounds: joint position limits on the control points (convex hull).
   lower_.resize(n);
   upper_.resize(n);
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const auto& body = model.bodies[leg_model_index_[j] + 1];
     for (int k = 0; k < K; ++k) {
       lower_[j * K + k] = body.lower_rad + config.position_margin_rad;
@@ -193,7 +188,7 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
     const bool both_feet = inDoubleSupport(i);
     point_row(i, kRowNormal, ConstraintKind::kNormalForce, -1, weight_n_, "N");
     point_row(i, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
-    for (int j = 0; j < kLegJointCount; ++j) {
+    for (int j = 0; j < kFilteredJointCount; ++j) {
       const int m = leg_model_index_[j];
       point_row(i, kRowTorque + m, ConstraintKind::kTorque, m, torque_scale, "(N·m)² (Γ²−Γlim²)");
     }
@@ -211,15 +206,15 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
       point_row(i, rowDoubleSupport(nj) + 2, ConstraintKind::kFootLoad, -1, weight_n_, "N");
     }
   }
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const double limit = model.bodies[leg_model_index_[j] + 1].velocity_rad_s;
     for (int k = 0; k + 1 < K; ++k) {
       inequality_info_.push_back({ConstraintKind::kJointVelocity, j, -1.0, limit, "rad/s"});
       inequality_info_.push_back({ConstraintKind::kJointVelocity, j, -1.0, limit, "rad/s"});
     }
   }
-  for (int j = 0; j < kLegJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicPosition, j, -1.0, 1.0, "rad"});
-  for (int j = 0; j < kLegJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicVelocity, j, -1.0, 1.0, "rad/s"});
+  for (int j = 0; j < kFilteredJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicPosition, j, -1.0, 1.0, "rad"});
+  for (int j = 0; j < kFilteredJointCount; ++j) equality_info_.push_back({ConstraintKind::kPeriodicVelocity, j, -1.0, 1.0, "rad/s"});
   equality_info_.push_back({ConstraintKind::kSwingOnGround, -1, 0.0, kLengthScaleM, "m"});
   equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
   equality_info_.push_back({ConstraintKind::kSwingFlat, -1, 0.0, 1.0, "rad"});
@@ -237,8 +232,8 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
   // Cost matrices by quadrature.
   gram_.assign(K * K, 0.0);
   std::vector<double> accel_gram(K * K, 0.0);
-  linear_.assign(kLegJointCount * K, 0.0);
-  constant_.assign(kLegJointCount, 0.0);
+  linear_.assign(kFilteredJointCount * K, 0.0);
+  constant_.assign(kFilteredJointCount, 0.0);
   const double piece_s = spline_.span_s() / kQuadratureSubdivisions;
   for (int span = 0; span < spline_.spans(); ++span)
     for (int piece = 0; piece < kQuadratureSubdivisions; ++piece) {
@@ -252,7 +247,7 @@ StepProblem::StepProblem(const dynamics::Biped& biped, const StepConfig& config,
             gram_[(b.first + a) * K + b.first + c] += w * b.value[0][a] * b.value[0][c];
             accel_gram[(b.first + a) * K + b.first + c] += w * b.value[2][a] * b.value[2][c];
           }
-        for (int j = 0; j < kLegJointCount; ++j) {
+        for (int j = 0; j < kFilteredJointCount; ++j) {
           const double r = reference(j, t);
           for (int a = 0; a < kSpanBasisCount; ++a) linear_[j * K + b.first + a] += w * b.value[0][a] * r;
           constant_[j] += w * r * r;
@@ -282,7 +277,7 @@ void StepProblem::jointState(const double* x, double t_s, double* q_b, double* q
     qdd_b[m] = 0.0;
   }
   const BasisSample b = spline_.basis(t_s);
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const int m = leg_model_index_[j];
     double s[3] = {0.0, 0.0, 0.0};
     for (int d = 0; d < 3; ++d)
@@ -315,14 +310,14 @@ void StepProblem::evaluate(const double* x) {
   }
   for (int i = 0; i < points; ++i) {
     const BasisSample& b = basis_[i];
-    for (int j = 0; j < kLegJointCount; ++j) {
+    for (int j = 0; j < kFilteredJointCount; ++j) {
       double v[3] = {0.0, 0.0, 0.0};
       for (int d = 0; d < 3; ++d)
         for (int a = 0; a < kSpanBasisCount; ++a) v[d] += b.value[d][a] * x[j * K + b.first + a];
       const int m = leg_model_index_[j];
       s.q[m] = AD(v[0], kStateDerivs, j);
-      s.qd[m] = AD(v[1], kStateDerivs, kLegJointCount + j);
-      s.qdd[m] = AD(v[2], kStateDerivs, 2 * kLegJointCount + j);
+      s.qd[m] = AD(v[1], kStateDerivs, kFilteredJointCount + j);
+      s.qdd[m] = AD(v[2], kStateDerivs, 2 * kFilteredJointCount + j);
     }
     const bool both_feet = inDoubleSupport(i);
     const auto& sol = both_feet ? dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kDouble, s.stance,
@@ -395,7 +390,7 @@ void StepProblem::evaluate(const double* x) {
 double StepProblem::trackingCost(const double* x) const {
   const int K = config_.control_points;
   double J = 0.0;
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const double* c = x + j * K;
     for (int a = 0; a < K; ++a) {
       double gc = 0.0;
@@ -410,7 +405,7 @@ double StepProblem::trackingCost(const double* x) const {
 double StepProblem::cost(const double* x, double* grad) {
   const int K = config_.control_points;
   double J = 0.0;
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const double* c = x + j * K;
     for (int a = 0; a < K; ++a) {
       double qc = 0.0;
@@ -429,9 +424,9 @@ void StepProblem::chainPointRow(int point_row, double sign, double* out) const {
   const int K = config_.control_points;
   const double* d = &point_deriv_[static_cast<std::size_t>(point_row) * kStateDerivs];
   const BasisSample& b = basis_[point_row / rows_per_point_];
-  for (int j = 0; j < kLegJointCount; ++j)
+  for (int j = 0; j < kFilteredJointCount; ++j)
     for (int order = 0; order < 3; ++order) {
-      const double dv = sign * d[order * kLegJointCount + j];
+      const double dv = sign * d[order * kFilteredJointCount + j];
       if (dv == 0.0) continue;
       for (int a = 0; a < kSpanBasisCount; ++a) out[j * K + b.first + a] += dv * b.value[order][a];
     }
@@ -448,7 +443,7 @@ void StepProblem::inequalities(const double* x, double* g, double* jac) {
     if (jac != nullptr) chainPointRow(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
     ++row;
   }
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const double limit = inequality_info_[row].scale;
     for (int k = 0; k + 1 < K; ++k) {
       const double w = spline_.velocity_weight(k) / limit;
@@ -474,14 +469,14 @@ void StepProblem::equalities(const double* x, double* h, double* jac) {
     if (jac != nullptr) jac[static_cast<std::size_t>(row) * n + var] += v;
   };
   int row = 0;
-  for (int j = 0; j < kLegJointCount; ++j, ++row) {  // q(T) = E q(0)
+  for (int j = 0; j < kFilteredJointCount; ++j, ++row) {  // q(T) = E q(0)
     const int e = mirrorLegJoint(j);
     h[row] = x[j * K + K - 1] - x[e * K];
     set(row, j * K + K - 1, 1.0);
     set(row, e * K, -1.0);
   }
   const double w_end = spline_.velocity_weight(K - 2), w_start = spline_.velocity_weight(0);
-  for (int j = 0; j < kLegJointCount; ++j, ++row) {  // q̇(T) = E q̇(0)
+  for (int j = 0; j < kFilteredJointCount; ++j, ++row) {  // q̇(T) = E q̇(0)
     const int e = mirrorLegJoint(j);
     h[row] = w_end * (x[j * K + K - 1] - x[j * K + K - 2]) - w_start * (x[e * K + 1] - x[e * K]);
     set(row, j * K + K - 1, w_end);
@@ -526,7 +521,7 @@ std::vector<double> StepProblem::referenceFit() const {
   const Eigen::Map<const Eigen::MatrixXd> gram(gram_.data(), K, K);  // symmetric: row/column order agree
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
   std::vector<double> x(variable_count());
-  for (int j = 0; j < kLegJointCount; ++j) {
+  for (int j = 0; j < kFilteredJointCount; ++j) {
     const Eigen::VectorXd c = ldlt.solve(Eigen::Map<const Eigen::VectorXd>(&linear_[j * K], K));
     for (int k = 0; k < K; ++k) x[j * K + k] = std::clamp(c[k], lower_[j * K + k], upper_[j * K + k]);
   }

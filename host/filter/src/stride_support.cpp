@@ -28,9 +28,10 @@ template <typename... Args> std::string text(const char* pattern, Args... args) 
 }
 
 // Why the table `view` of `image` is no filter stride, or "" if it is one; then *step_us is T.
-std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8_t>& image, const robot::ServoMap& servos,
-                            const dynamics::Biped& biped, std::uint32_t* step_us_out, std::uint32_t* double_support_us_out) {
-
+std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8_t>& image, const robot::Robot& robot,
+                            std::uint32_t* step_us_out, std::uint32_t* double_support_us_out) {
+  const robot::ServoMap& servos = robot.servos;
+  const dynamics::Biped& biped = robot.biped;
   // 1. The filter's layout: a loop of two steps with one key per knot each.
   if ((view.flags & GT_FLAG_LOOP) == 0) return "the table does not loop";
   if (view.key_count < 3 || view.key_count % 2 == 0)
@@ -42,14 +43,13 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
   // 2. The second step is the mirror image of the first.
   const dynamics::Model& model = biped.model;
   const int nj = biped.nj();
-  const std::vector<int> mirror = mirrorIndex(model);
-  // A joint the servo map or the model does not know: the export names that problem itself.
+  const std::vector<int>& mirror = robot.mirror;
+  // A joint the servo map does not know: the export names that problem itself.
   for (std::uint8_t j = 0; j < view.joint_count; ++j) {
-    const robot::ServoChannel* channel = servos.find_id(view.dxl_id[j]);
-    if (channel == nullptr || model.bodyIndex(channel->joint) < 0)
+    if (servos.find_id(view.dxl_id[j]) == nullptr)
       return "the robot has no joint for Dynamixel ID " + std::to_string(view.dxl_id[j]);
   }
-  TablePlayer player(image, servos, model);
+  TablePlayer player(image, robot);
   std::vector<double> q_first(nj, 0.0), q_second(nj, 0.0), qd(nj), qdd(nj);
   for (std::uint16_t k = 0; k < half; ++k) {
     const std::uint32_t t_us = gt_key_time_us(&view, k);
@@ -118,13 +118,12 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
 
 }  // namespace
 
-StrideSupport::StrideSupport(const std::vector<std::uint8_t>& image, const robot::ServoMap& servos,
-                             const dynamics::Biped& biped) {
+StrideSupport::StrideSupport(const std::vector<std::uint8_t>& image, const robot::Robot& robot) {
   gt_table_t view;
   const gt_status_t status = gt_table_open(&view, image.data(), image.size());
   if (status != GT_OK) throw std::invalid_argument(std::string("not a valid gait table: ") + gt_status_text(status));
   duration_us_ = view.duration_us;
-  why_unplanned_ = unplannedReason(view, image, servos, biped, &step_us_, &double_support_us_);
+  why_unplanned_ = unplannedReason(view, image, robot, &step_us_, &double_support_us_);
   planned_ = why_unplanned_.empty();
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
 namespace gait::filter {
@@ -11,7 +10,6 @@ namespace {
 constexpr double kMicrosPerSecond = 1e6;
 constexpr double kPositionScale = GT_POS_ONE;             // Q4
 constexpr double kVelocityScale = 1 << GT_VEL_FRAC_BITS;  // Q2
-constexpr double kVelocityMaxQ = std::numeric_limits<std::int16_t>::max();
 
 // The support of stride time first_step ? in_step_s : T + in_step_s, for in_step_s in [0, T].
 dynamics::Support stepSupport(bool first_step, double in_step_s, double double_support_s) {
@@ -21,21 +19,6 @@ dynamics::Support stepSupport(bool first_step, double in_step_s, double double_s
 
 }  // namespace
 
-std::vector<int> mirrorIndex(const dynamics::Model& model) {
-  const int nj = model.njoints();
-  std::vector<int> mirror(nj);
-  for (int m = 0; m < nj; ++m) {
-    const std::string& name = model.bodies[m + 1].joint_name;
-    mirror[m] = m;
-    const bool right = name.rfind("r_", 0) == 0, left = name.rfind("l_", 0) == 0;
-    if (right || left) {
-      const int partner = model.bodyIndex(std::string(right ? "l_" : "r_") + name.substr(2));
-      if (partner > 0) mirror[m] = partner - 1;
-    }
-  }
-  return mirror;
-}
-
 dynamics::Support strideSupport(double t_s, double step_s, double double_support_s) {
   const double stride_s = 2.0 * step_s;
   const double t = t_s - stride_s * std::floor(t_s / stride_s);
@@ -43,8 +26,9 @@ dynamics::Support strideSupport(double t_s, double step_s, double double_support
   return stepSupport(first_step, first_step ? t : t - step_s, double_support_s);
 }
 
-dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
-                              double t_s, double* q_b, double* qd_b, double* qdd_b) {
+dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, double t_s, double* q_b,
+                              double* qd_b, double* qdd_b) {
+  const std::vector<int>& mirror = problem.mirror();
   const double T = problem.config().step_s;
   const dynamics::Support support = stepSupport(t_s < T, t_s < T ? t_s : t_s - T, problem.config().double_support_s);
   if (t_s < T) {
@@ -67,20 +51,9 @@ dynamics::Support strideState(const StepProblem& problem, const std::vector<doub
 }
 
 std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std::vector<double>& x,
-                                           const robot::ServoMap& servos, const std::string& name,
-                                           std::uint16_t tick_us) {
-  const dynamics::Model& model = problem.biped().model;
-  const std::vector<int> mirror = mirrorIndex(model);
-  const int nj = model.njoints();
-  const std::size_t joints = servos.channels.size();
-  std::vector<int> model_index(joints);
-  std::vector<std::uint8_t> ids(joints);
-  for (std::size_t j = 0; j < joints; ++j) {
-    const int body = model.bodyIndex(servos.channels[j].joint);
-    if (body < 0) throw std::invalid_argument(servos.source + ": " + servos.channels[j].joint + " is not a model joint");
-    model_index[j] = body - 1;
-    ids[j] = servos.channels[j].dxl_id;
-  }
+                                           const robot::Robot& robot, const table::TableHeader& header) {
+  const int nj = problem.biped().nj();
+  const std::size_t joints = robot.servos.channels.size();
   const int spans = problem.spline().spans();
   const double T = problem.config().step_s;
   const double S = problem.config().double_support_s;
@@ -96,54 +69,27 @@ std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std
     step_keys.emplace_back(S, ds_us);
     std::sort(step_keys.begin(), step_keys.end());
   }
-  const int per_step = static_cast<int>(step_keys.size());
-  const int segments = 2 * per_step;  // both steps of the stride
-  const gt_layout_t layout{static_cast<std::uint8_t>(joints), static_cast<std::uint16_t>(segments + 1), tick_us,
-                           GT_FLAG_LOOP, ids.data(), name.c_str()};
-  std::vector<std::uint8_t> image(gt_image_bytes(layout.joint_count, layout.key_count));
-  if (image.empty() || gt_image_init(image.data(), image.size(), &layout) == 0)
-    throw std::invalid_argument("a stride of " + std::to_string(segments + 1) + " keys does not fit a table");
+  // Both steps of the stride; the writer closes the loop at 2T.
+  std::vector<table::Key> keys;
   std::vector<double> q(nj), qd(nj), qdd(nj);
-  std::vector<std::int16_t> pos_q(joints), vel_q(joints), first_pos(joints), first_vel(joints);
-  for (int k = 0; k <= segments; ++k) {
-    const bool second_step = k >= per_step;
-    const auto& key = step_keys[static_cast<std::size_t>(k % per_step)];
-    const auto time_us = k == segments ? static_cast<std::uint32_t>(2 * step_us)
-                                       : static_cast<std::uint32_t>(key.second + (second_step ? step_us : 0));
-    if (k == segments) {  // GT_FLAG_LOOP: the last key repeats the first exactly
-      pos_q = first_pos;
-      vel_q = first_vel;
-    } else {
-      strideState(problem, x, mirror, key.first + (second_step ? T : 0.0), q.data(), qd.data(), qdd.data());
+  for (int step = 0; step < 2; ++step) {
+    for (const auto& [t_s, time_us] : step_keys) {
+      strideState(problem, x, t_s + step * T, q.data(), qd.data(), qdd.data());
+      table::Key key;
+      key.time_us = static_cast<std::uint32_t>(time_us + step * step_us);
       for (std::size_t j = 0; j < joints; ++j) {
-        const robot::ServoChannel& channel = servos.channels[j];
-        const double units = channel.units_from_rad(q[model_index[j]]);
-        const long p = std::lround(units * kPositionScale);
-        if (p < 0 || p > GT_POS_MAX_Q)
-          throw std::invalid_argument(channel.joint + " would need servo position " + std::to_string(units) +
-                                      ", outside 0..1023");
-        const double v = std::round(channel.units_per_s_from_rad_per_s(qd[model_index[j]]) * kVelocityScale);
-        if (std::abs(v) > kVelocityMaxQ)
-          throw std::invalid_argument(channel.joint + " moves faster than a table stores");
-        pos_q[j] = static_cast<std::int16_t>(p);
-        vel_q[j] = static_cast<std::int16_t>(v);
+        const int m = robot.coordinate_of(robot.servos.channels[j]);
+        key.q_rad.push_back(q[m]);
+        key.qd_rad_s.push_back(qd[m]);
       }
-      if (k == 0) {
-        first_pos = pos_q;
-        first_vel = vel_q;
-      }
+      keys.push_back(std::move(key));
     }
-    gt_image_set_key(image.data(), static_cast<std::uint16_t>(k), time_us, pos_q.data(), vel_q.data());
   }
-  gt_image_seal(image.data());
-  gt_table_t view;
-  const gt_status_t status = gt_table_open(&view, image.data(), image.size());
-  if (status != GT_OK) throw std::logic_error(std::string("the stride table fails its own check: ") + gt_status_text(status));
-  return image;
+  return table::write_looping_table(keys, static_cast<std::uint32_t>(2 * step_us), robot.servos, header);
 }
 
-TablePlayer::TablePlayer(std::vector<std::uint8_t> image, const robot::ServoMap& servos, const dynamics::Model& model)
-    : image_(std::move(image)) {
+TablePlayer::TablePlayer(std::vector<std::uint8_t> image, const robot::Robot& robot) : image_(std::move(image)) {
+  const robot::ServoMap& servos = robot.servos;
   const gt_status_t status = gt_table_open(&view_, image_.data(), image_.size());
   if (status != GT_OK) throw std::invalid_argument(std::string("not a valid gait table: ") + gt_status_text(status));
   gt_interp_init(&interp_);
@@ -151,10 +97,8 @@ TablePlayer::TablePlayer(std::vector<std::uint8_t> image, const robot::ServoMap&
     const robot::ServoChannel* channel = servos.find_id(view_.dxl_id[j]);
     if (channel == nullptr) throw std::invalid_argument("the table drives ID " + std::to_string(view_.dxl_id[j]) +
                                                         ", which " + servos.source + " does not map");
-    const int body = model.bodyIndex(channel->joint);
-    if (body < 0) throw std::invalid_argument(channel->joint + " is not a model joint");
     channels_.push_back(*channel);
-    model_index_.push_back(body - 1);
+    model_index_.push_back(robot.coordinate_of(*channel));
   }
   pos_q_.assign(GT_MAX_JOINTS, 0);
 }

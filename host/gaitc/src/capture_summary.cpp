@@ -45,7 +45,7 @@ void print_times(const char* label, const std::vector<capture::GaitEvent>& event
 // The whole capture path (joint centres, marker IK onto the robot, eq. 18) as `gaitc compile` takes it:
 // residuals per target point and the range of each leg joint.
 void print_ik(const capture::MarkerSet& markers) {
-  const gait::dynamics::Model robot = gait::dynamics::buildModelFromUrdf(default_urdf_path());
+  const gait::robot::Robot robot = gait::robot::load_robot(default_urdf_path(), default_servo_map_path());
   const capture::CaptureWalk walk = capture::solve_capture_walk(robot, markers);
   const capture::MarkerIkResult& ik = walk.ik;
   std::printf("\nik       %s onto %s, t = %.3f .. %.3f s (eq. 18, robot segments %.1f/%.1f/%.1f mm)\n", walk.ik_map->name.c_str(),

@@ -44,10 +44,10 @@ struct MotionInput {
 /// The task-space reference of `stride` (capture/task_space.hpp) as the human leg coordinates the
 /// retarget maps onto exactly those robot joint angles; `note` gets one line on how well it was met.
 gait::motion::Motion task_space_stride(const gait::motion::Motion& stride, const gait::robot::Robot& robot,
-                                       const std::string& urdf_path, std::string* note);
-/// `urdf_path` and `robot` are the robot a capture file's markers are solved onto (eq. 18);
-/// `bvh_metres_per_unit` scales a BVH skeleton.
-MotionInput load_motion(const std::string& motion_spec, const gait::robot::Robot& robot, const std::string& urdf_path,
-                        double bvh_metres_per_unit, const gait::ProgressFn& progress);
+                                       std::string* note);
+/// `robot` is the robot a capture file's markers are solved onto (eq. 18); `bvh_metres_per_unit` scales a
+/// BVH skeleton.
+MotionInput load_motion(const std::string& motion_spec, const gait::robot::Robot& robot, double bvh_metres_per_unit,
+                        const gait::ProgressFn& progress);
 
 }  // namespace gaitc

@@ -214,7 +214,7 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
     std::printf("support  each step begins with %.3f s on both feet, then %.3f s on one\n",
                 result.final_config.double_support_s, result.final_config.step_s - result.final_config.double_support_s);
   std::printf("filter   %d variables, %d collocation points, %d iterations, %.2f s (%s)\n",
-              gait::filter::kLegJointCount * result.final_config.control_points, result.final_config.collocation_points,
+              gait::filter::kFilteredJointCount * result.final_config.control_points, result.final_config.collocation_points,
               result.total_evaluations, result.total_solve_time_s, result.solution.status.c_str());
   std::printf("check    %d samples at 1 kHz pass: max |torque|/limit %.2f (raw %.2f), ZMP margin %.1f mm (raw %.1f),\n"
               "         friction ratio %.2f (raw %.2f), normal force >= %.1f N (raw %.1f)\n",
@@ -343,23 +343,22 @@ int run_compile(const std::vector<std::string>& args) {
   const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
   const gait::robot::Robot robot =
       gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
-  const MotionInput motion = load_motion(motion_spec, robot, urdf_path, arguments.positive_number("--bvh-unit-m").value_or(1.0),
-                                         terminal_progress());
+  const MotionInput motion =
+      load_motion(motion_spec, robot, arguments.positive_number("--bvh-unit-m").value_or(1.0), terminal_progress());
   if (!arguments.flag("--quiet"))
     for (const std::string& note : motion.notes) std::fprintf(stderr, "gaitc: %s\n", note.c_str());
   gait::motion::Motion stride = motion.cycle.sample();
   if (task_space) {
     std::string note;
-    stride = task_space_stride(stride, robot, urdf_path, &note);
+    stride = task_space_stride(stride, robot, &note);
     if (!arguments.flag("--quiet")) std::fprintf(stderr, "gaitc: %s\n", note.c_str());
   }
   const gait::retarget::RobotTrajectory trajectory = gait::retarget::retarget(stride, robot, timing);
   if (!kinematic) {
     print_warnings(trajectory.warnings);  // the reference's clamped or too fast joints
-    const gait::dynamics::Biped biped = gait::dynamics::loadBioloid(urdf_path);
     const bool show_progress = arguments.flag("--progress") || static_cast<bool>(terminal_progress());
     const gait::filter::FilterResult result = gait::filter::runFilter(
-        biped, robot.servos, trajectory, filtering, [show_progress](const std::string& line) {
+        robot, trajectory, filtering, [show_progress](const std::string& line) {
           if (show_progress) std::fprintf(stderr, "gaitc: %s\n", line.c_str());
         });
     // The report comes before the table: a report that cannot be written fails the compile, and a failed

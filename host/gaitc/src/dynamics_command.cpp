@@ -27,7 +27,8 @@ namespace {
 namespace gd = gait::dynamics;
 
 const char* const kHelp =
-    "usage: gaitc dynamics --trajectory FILE.csv --support right|left|double [--robot URDF] [--json]\n"
+    "usage: gaitc dynamics --trajectory FILE.csv --support right|left|double [--robot URDF] [--servo-map CSV]\n"
+    "                      [--json]\n"
     "\n"
     "Contact-constrained inverse dynamics of the robot along a joint trajectory: for each sample, the stance\n"
     "foot (both feet in double support) is held fixed on flat ground, which fixes the floating base; the\n"
@@ -41,6 +42,8 @@ const char* const kHelp =
     "                          whole file. Double support needs both soles flat on the ground and still;\n"
     "                          single support needs the swing sole not below the ground.\n"
     "  --robot URDF            robot model (default: the project's bioloid_typea.urdf)\n"
+    "  --servo-map CSV         its servo map, which names the legs and soles and orders the printed\n"
+    "                          joints by Dynamixel ID (default: the project's servo_map.csv)\n"
     "  --json                  print JSON instead of a table\n"
     "\n"
     "World frame: the stance sole (the right sole in double support) at the origin, axes along the sole's,\n"
@@ -53,10 +56,11 @@ const char* const kHelp =
     "\n"
     "A trajectory with a missing, unknown or repeated column, a value that is not a finite number, or a\n"
     "state the support mode contradicts is an error naming the file, line, column or sample; nothing is\n"
-    "printed then. Exit status: 0, 1 for a bad file (trajectory or URDF), 2 for a bad command line.\n";
+    "printed then. Exit status: 0, 1 for a bad file (trajectory, URDF or servo map), 2 for a bad command line.\n";
 
 const std::vector<OptionSpec> kOptions = {
-    {"--robot", "", true}, {"--trajectory", "", true}, {"--support", "", true}, {"--json", "", false}};
+    {"--robot", "", true}, {"--servo-map", "", true}, {"--trajectory", "", true}, {"--support", "", true},
+    {"--json", "", false}};
 
 constexpr char kSeparator = ',';
 constexpr char kCommentMark = '#';
@@ -95,8 +99,8 @@ std::string column_label(std::size_t index, std::string_view name) {
 }
 
 std::vector<Column> parse_header(const std::vector<std::string_view>& fields, const std::string& path,
-                                 std::size_t line, const gd::Biped& biped) {
-  const gd::Model& model = biped.model;
+                                 std::size_t line, const gait::robot::Robot& robot) {
+  const gd::Model& model = robot.biped.model;
   std::vector<Column> columns;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     Column column;
@@ -130,9 +134,9 @@ std::vector<Column> parse_header(const std::vector<std::string_view>& fields, co
   };
   std::vector<std::string> missing;
   if (!has(std::string(kTimeColumn))) missing.emplace_back(kTimeColumn);
-  for (const char* joint : gd::bioloidJointNames())
+  for (const gait::robot::ServoChannel& channel : robot.servos.channels)
     for (std::string_view prefix : kQuantityPrefixes)
-      if (!has(std::string(prefix) + joint)) missing.push_back(std::string(prefix) + joint);
+      if (!has(std::string(prefix) + channel.joint)) missing.push_back(std::string(prefix) + channel.joint);
   if (!missing.empty())
     throw gait::InputError::at_line(path, line,
                                     "missing column " + gait::quoted(missing.front()) +
@@ -141,7 +145,8 @@ std::vector<Column> parse_header(const std::vector<std::string_view>& fields, co
   return columns;
 }
 
-std::vector<Sample> read_trajectory(const std::string& path, const gd::Biped& biped) {
+std::vector<Sample> read_trajectory(const std::string& path, const gait::robot::Robot& robot) {
+  const gd::Biped& biped = robot.biped;
   const std::string text = gait::read_text_file(path);
   const std::vector<std::string_view> lines = gait::split_lines(text);
   const long joint_count = biped.nj();
@@ -153,7 +158,7 @@ std::vector<Sample> read_trajectory(const std::string& path, const gd::Biped& bi
     if (content.empty() || content.front() == kCommentMark) continue;
     const std::vector<std::string_view> fields = gait::split_fields(content, kSeparator);
     if (!columns) {
-      columns = parse_header(fields, path, line, biped);
+      columns = parse_header(fields, path, line, robot);
       continue;
     }
     if (fields.size() != columns->size())
@@ -181,19 +186,6 @@ std::vector<Sample> read_trajectory(const std::string& path, const gd::Biped& bi
   if (!columns) throw gait::InputError(path, "no header line (t, then q:, qd:, qdd: and a joint name per column)");
   if (samples.empty()) throw gait::InputError(path, "no samples after the header line");
   return samples;
-}
-
-/// The robot, with the library's one-line model errors turned into the command line's file errors.
-gd::Biped load_robot(const std::string& urdf_path) {
-  try {
-    return gd::loadBioloid(urdf_path);
-  } catch (const gd::ModelError& error) {
-    // The library's messages read "<path>: <problem>"; InputError adds the path itself.
-    std::string problem = error.what();
-    const std::string prefix = urdf_path + ": ";
-    if (problem.rfind(prefix, 0) == 0) problem.erase(0, prefix.size());
-    throw gait::InputError(urdf_path, problem);
-  }
 }
 
 /// The inverse dynamics of every sample. A state the support mode contradicts is an error on its line.
@@ -240,9 +232,9 @@ std::vector<gd::ContactSolution> solve_trajectory(const gd::Biped& biped, gd::Su
 }
 
 /// Joint k of the model (actuated order) for each joint in Dynamixel ID order, the order gaitc prints.
-std::vector<int> printed_joint_order(const gd::Biped& biped) {
+std::vector<int> printed_joint_order(const gait::robot::Robot& robot) {
   std::vector<int> order;
-  for (const char* joint : gd::bioloidJointNames()) order.push_back(actuated_index(biped.model, joint));
+  for (const gait::robot::ServoChannel& channel : robot.servos.channels) order.push_back(robot.coordinate_of(channel));
   return order;
 }
 
@@ -269,10 +261,10 @@ void write_foot(gait::JsonWriter& json, const gd::FootContactTpl<double>& foot) 
 }
 
 std::string to_json(const std::string& urdf_path, const std::string& trajectory_path, gd::Support support,
-                    const gd::Biped& biped, const std::vector<Sample>& samples,
+                    const gait::robot::Robot& robot, const std::vector<Sample>& samples,
                     const std::vector<gd::ContactSolution>& solutions) {
   using Layout = gait::JsonWriter::Layout;
-  const std::vector<int> order = printed_joint_order(biped);
+  const std::vector<int> order = printed_joint_order(robot);
   gait::JsonWriter json;
   json.begin_object();
   json.member("robot", urdf_path);
@@ -284,7 +276,7 @@ std::string to_json(const std::string& urdf_path, const std::string& trajectory_
     json.begin_object();
     json.member("t_s", samples[k].t_s);
     json.key("torque_nm").begin_object();
-    for (std::size_t j = 0; j < order.size(); ++j) json.member(gd::bioloidJointNames()[j], s.tau_nm[order[j]]);
+    for (std::size_t j = 0; j < order.size(); ++j) json.member(robot.coordinate_name(order[j]), s.tau_nm[order[j]]);
     json.end_object();
     json.key("right_foot");
     write_foot(json, s.right);
@@ -314,9 +306,9 @@ std::string to_json(const std::string& urdf_path, const std::string& trajectory_
 constexpr int kNumberWidth = 12;
 constexpr int kNumberDigits = 6;
 
-void print_table(const gd::Biped& biped, const std::vector<Sample>& samples,
+void print_table(const gait::robot::Robot& robot, const std::vector<Sample>& samples,
                  const std::vector<gd::ContactSolution>& solutions) {
-  const std::vector<int> order = printed_joint_order(biped);
+  const std::vector<int> order = printed_joint_order(robot);
   std::vector<std::string> headers = {"t_s",      "base_x_m", "base_y_m", "base_z_m",
                                       "base_qx",  "base_qy",  "base_qz",  "base_qw"};
   for (const char* side : {"right", "left"}) {
@@ -324,7 +316,7 @@ void print_table(const gd::Biped& biped, const std::vector<Sample>& samples,
     headers.push_back(std::string(side) + "_friction");
   }
   for (const char* axis : {"zmp_x_m", "zmp_y_m"}) headers.emplace_back(axis);
-  for (const char* joint : gd::bioloidJointNames()) headers.push_back(std::string("tau_nm:") + joint);
+  for (int m : order) headers.push_back("tau_nm:" + robot.coordinate_name(m));
 
   std::vector<int> widths;
   std::string line;
@@ -381,14 +373,15 @@ int run_dynamics(const std::vector<std::string>& args) {
     throw gait::OptionError("--support", error.what());
   }
 
-  const gd::Biped biped = load_robot(urdf_path);
-  const std::vector<Sample> samples = read_trajectory(trajectory_path, biped);
-  const std::vector<gd::ContactSolution> solutions = solve_trajectory(biped, support, samples, trajectory_path);
+  const gait::robot::Robot robot =
+      gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
+  const std::vector<Sample> samples = read_trajectory(trajectory_path, robot);
+  const std::vector<gd::ContactSolution> solutions = solve_trajectory(robot.biped, support, samples, trajectory_path);
   // Everything is computed before anything is printed: a bad sample leaves no partial output.
   if (arguments.flag("--json")) {
-    std::fputs(to_json(urdf_path, trajectory_path, support, biped, samples, solutions).c_str(), stdout);
+    std::fputs(to_json(urdf_path, trajectory_path, support, robot, samples, solutions).c_str(), stdout);
   } else {
-    print_table(biped, samples, solutions);
+    print_table(robot, samples, solutions);
   }
   return kExitOk;
 }

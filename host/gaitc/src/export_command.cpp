@@ -72,7 +72,7 @@ int run_export(const std::vector<std::string>& args) {
       gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
   const double rate_hz = requested_rate_hz.value_or(kMicrosPerSecond / table.view().tick_us);
   // The support the filter planned, derived from the table (its format has no field for it).
-  const gait::filter::StrideSupport support(table.image(), robot.servos, gait::dynamics::loadBioloid(urdf_path));
+  const gait::filter::StrideSupport support(table.image(), robot);
   const gait::table::SupportFn support_at = [&support](std::uint32_t t_us) { return support.at(t_us); };
 
   const std::optional<std::string> output_path = arguments.value("--output");

@@ -7,7 +7,6 @@
 #include "console.hpp"
 #include "gait/capture/capture_walk.hpp"
 #include "gait/capture/task_space.hpp"
-#include "gait/dynamics/model.hpp"
 #include "gait/motion/builtin_walk.hpp"
 #include "gait/motion/mot_reader.hpp"
 #include "gait/motion/stride.hpp"
@@ -19,11 +18,10 @@ namespace {
 // A capture file: markers → joint centres → marker IK on the robot (eq. 18) → the human coordinates the
 // retarget takes → the symmetric stride fit, with the period and phase from the detected heel strikes.
 MotionInput load_capture(const std::string& path, gait::capture::CaptureFormat file_format, const gait::robot::Robot& robot,
-                         const std::string& urdf_path, double bvh_metres_per_unit) {
+                         double bvh_metres_per_unit) {
   namespace capture = gait::capture;
   const capture::MarkerSet markers = capture::read_capture_points(path, file_format, bvh_metres_per_unit);
-  const gait::dynamics::Model model = gait::dynamics::buildModelFromUrdf(urdf_path);
-  const capture::CaptureWalk walk = capture::solve_capture_walk(model, markers);
+  const capture::CaptureWalk walk = capture::solve_capture_walk(robot, markers);
   gait::motion::Motion human = gait::retarget::human_leg_coordinates(walk.ik.to_motion(), robot);
   gait::motion::GaitCycle cycle = gait::motion::fit_symmetric_cycle(human, walk.stride_s, walk.right_heel_strike_s);
   cycle.phase0_event = "right heel strike (heel furthest ahead of the pelvis)";
@@ -48,9 +46,8 @@ MotionInput load_capture(const std::string& path, gait::capture::CaptureFormat f
 }  // namespace
 
 gait::motion::Motion task_space_stride(const gait::motion::Motion& stride, const gait::robot::Robot& robot,
-                                       const std::string& urdf_path, std::string* note) {
-  const gait::dynamics::Model model = gait::dynamics::buildModelFromUrdf(urdf_path);
-  const gait::capture::MarkerIkResult solved = gait::capture::solve_task_space(model, stride);
+                                       std::string* note) {
+  const gait::capture::MarkerIkResult solved = gait::capture::solve_task_space(robot, stride);
   double max_m = 0.0;
   for (const gait::capture::TargetResidual& target : solved.targets) max_m = std::max(max_m, target.max_m);
   *note = format("reference task space: torso upright, stance sole flat, swing sole tilted as the human foot; the "
@@ -61,11 +58,11 @@ gait::motion::Motion task_space_stride(const gait::motion::Motion& stride, const
 std::string default_urdf_path() { return GAIT_DEFAULT_URDF; }
 std::string default_servo_map_path() { return GAIT_DEFAULT_SERVO_MAP; }
 
-MotionInput load_motion(const std::string& motion_spec, const gait::robot::Robot& robot, const std::string& urdf_path,
-                        double bvh_metres_per_unit, const gait::ProgressFn& progress) {
+MotionInput load_motion(const std::string& motion_spec, const gait::robot::Robot& robot, double bvh_metres_per_unit,
+                        const gait::ProgressFn& progress) {
   if (motion_spec == gait::motion::kBuiltinMotionName) return MotionInput{gait::motion::builtin_walk(), std::nullopt, {}};
   if (const auto format = gait::capture::capture_format_of(motion_spec))
-    return load_capture(motion_spec, *format, robot, urdf_path, bvh_metres_per_unit);
+    return load_capture(motion_spec, *format, robot, bvh_metres_per_unit);
   gait::motion::Motion recording = gait::motion::read_mot(motion_spec);
   gait::motion::GaitCycle cycle = gait::motion::extract_stride(recording, progress);
   return MotionInput{std::move(cycle), std::move(recording), {}};

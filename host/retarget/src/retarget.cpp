@@ -17,34 +17,24 @@ namespace {
 
 using motion::Side;
 
-// A robot leg joint and the human coordinate it takes (its axis: motion::kLegCoordinateAxesRight).
-struct LegJointMapping {
-  std::string_view joint_suffix;  // URDF joint without its r_/l_ prefix
-  std::string_view coordinate;    // OpenSim coordinate without its _r/_l suffix
-};
-
-constexpr std::array<LegJointMapping, 6> kLegJointMappings = {{
-    {"hip_twist_joint", "hip_rotation"},
-    {"hip_lateral_joint", "hip_adduction"},
-    {"hip_swing_joint", "hip_flexion"},
-    {"knee_joint", "knee_angle"},
-    {"ankle_swing_joint", "ankle_angle"},
-    {"ankle_lateral_joint", "subtalar_angle"},
-}};
+// The human coordinate each joint of a robot leg takes, in the leg's chain order (robot::LegJoint); its axis
+// is motion::kLegCoordinateAxesRight's.
+constexpr std::array<std::string_view, robot::kLegJointCount> kLegJointCoordinates = {
+    "hip_rotation", "hip_adduction", "hip_flexion", "knee_angle", "ankle_angle", "subtalar_angle"};
 
 // Every coordinate a gait cycle carries drives exactly one robot joint, and no joint takes anything else.
 constexpr bool maps_every_leg_coordinate_once() {
-  if (kLegJointMappings.size() != motion::kLegCoordinates.size()) return false;
+  if (kLegJointCoordinates.size() != motion::kLegCoordinates.size()) return false;
   for (std::string_view coordinate : motion::kLegCoordinates) {
     int uses = 0;
-    for (const LegJointMapping& mapping : kLegJointMappings) uses += mapping.coordinate == coordinate ? 1 : 0;
+    for (std::string_view taken : kLegJointCoordinates) uses += taken == coordinate ? 1 : 0;
     if (uses != 1) return false;
   }
   return true;
 }
 static_assert(maps_every_leg_coordinate_once(), "the retarget maps each of motion::kLegCoordinates once");
 
-std::string_view side_prefix(Side side) { return side == Side::kRight ? "r_" : "l_"; }
+robot::LegSide leg_side(Side side) { return side == Side::kRight ? robot::kRightLeg : robot::kLeftLeg; }
 
 std::string vector_text(const Eigen::Vector3d& v) {
   std::ostringstream text;
@@ -77,21 +67,21 @@ struct Mapping {
   int sign = 0;
 };
 
-// The human column and sign of every leg joint, keyed by URDF joint name.
+// The human column and sign of every leg joint, keyed by URDF joint name: right leg, then left, each from
+// the hip down.
 std::vector<std::pair<std::string, Mapping>> leg_mappings(const robot::Robot& robot) {
   std::vector<std::pair<std::string, Mapping>> mappings;
   for (Side side : {Side::kRight, Side::kLeft}) {
-    for (const LegJointMapping& leg : kLegJointMappings) {
-      const std::string joint_name = std::string(side_prefix(side)) + std::string(leg.joint_suffix);
-      const robot::ServoChannel* channel = robot.servos.find_joint(joint_name);
-      if (channel == nullptr)
-        throw InputError(robot.servos.source, "no servo for the leg joint " + joint_name + " (needed by the retarget)");
+    const robot::Leg& leg = robot.legs[leg_side(side)];
+    for (std::size_t k = 0; k < robot::kLegJointCount; ++k) {
+      const std::string_view coordinate = kLegJointCoordinates[k];
       const std::size_t c = static_cast<std::size_t>(
-          std::find(motion::kLegCoordinates.begin(), motion::kLegCoordinates.end(), leg.coordinate) - motion::kLegCoordinates.begin());
+          std::find(motion::kLegCoordinates.begin(), motion::kLegCoordinates.end(), coordinate) - motion::kLegCoordinates.begin());
       const auto axis = motion::leg_coordinate_axis(c, side);  // c is in range: maps_every_leg_coordinate_once
       const Eigen::Vector3d human_axis(axis[0], axis[1], axis[2]);
-      const int sign = joint_sign(robot.joint_of(*channel), human_axis, leg.coordinate, robot.model.source);
-      mappings.push_back({joint_name, Mapping{motion::side_column(leg.coordinate, side), sign}});
+      const robot::RobotJoint& joint = robot.joint_of_coordinate(leg.joint[k]);
+      const int sign = joint_sign(joint, human_axis, coordinate, robot.model.source);
+      mappings.push_back({joint.name, Mapping{motion::side_column(coordinate, side), sign}});
     }
   }
   return mappings;

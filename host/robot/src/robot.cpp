@@ -1,8 +1,93 @@
 #include "gait/robot/robot.hpp"
 
+#include <algorithm>
 #include <cassert>
+#include <utility>
+
+#include "gait/common/error.hpp"
+#include "gait/common/text.hpp"
 
 namespace gait::robot {
+namespace {
+
+// The limbs of a kind, right then left: mirror images of each other, joint for joint.
+constexpr std::array<std::pair<Limb, Limb>, 2> kMirrorLimbs = {{{Limb::kRightLeg, Limb::kLeftLeg},
+                                                                {Limb::kRightArm, Limb::kLeftArm}}};
+
+// A limb as the servo map and the URDF give it: its channels in chain order, root outwards.
+struct LimbChain {
+  std::vector<const ServoChannel*> channels;
+  std::vector<int> coordinates;
+  int tip_frame = -1;
+};
+
+std::string limb_text(Limb limb) { return std::string(limb_name(limb)); }
+
+LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_source) {
+  const dynamics::Model& multibody = robot.biped.model;
+  const std::string& source = robot.servos.source;
+  LimbChain chain;
+  for (const ServoChannel& channel : robot.servos.channels)
+    if (channel.limb == limb) chain.channels.push_back(&channel);
+  if (chain.channels.empty()) return chain;
+  // Parents come before children in the multibody, so body order is chain order.
+  std::sort(chain.channels.begin(), chain.channels.end(), [&](const ServoChannel* a, const ServoChannel* b) {
+    return multibody.bodyIndex(a->joint) < multibody.bodyIndex(b->joint);
+  });
+  int parent_body = 0;  // the floating base: the root link
+  for (const ServoChannel* channel : chain.channels) {
+    const int body = multibody.bodyIndex(channel->joint);
+    const int parent = multibody.bodies[static_cast<std::size_t>(body)].parent;
+    if (parent != parent_body)
+      throw InputError::at_line(source, channel->line,
+                                limb_text(limb) + " joint " + channel->joint + " does not follow " +
+                                    (parent_body == 0 ? "the root link " + robot.model.root_link
+                                                      : multibody.bodies[static_cast<std::size_t>(parent_body)].joint_name) +
+                                    " in " + urdf_source + ": a limb is one chain of joints from the root link outwards");
+    if (channel->tip_link != chain.channels.front()->tip_link)
+      throw InputError::at_line(source, channel->line,
+                                limb_text(limb) + " ends in " + quoted(channel->tip_link) + " here but in " +
+                                    quoted(chain.channels.front()->tip_link) + " on line " +
+                                    std::to_string(chain.channels.front()->line));
+    chain.coordinates.push_back(body - 1);
+    parent_body = body;
+  }
+  const ServoChannel& last = *chain.channels.back();
+  if (last.tip_link.empty()) return chain;
+  chain.tip_frame = multibody.frameIndex(last.tip_link);
+  if (chain.tip_frame < 0)
+    throw InputError::at_line(source, last.line,
+                              limb_text(limb) + " ends in the link " + last.tip_link + ", which " + urdf_source +
+                                  " does not have");
+  if (multibody.frames[static_cast<std::size_t>(chain.tip_frame)].body != parent_body)
+    throw InputError::at_line(source, last.line,
+                              limb_text(limb) + " ends in the link " + last.tip_link + ", which is not fixed to its last joint " +
+                                  last.joint + " in " + urdf_source);
+  return chain;
+}
+
+Leg leg_of(const LimbChain& chain, Limb limb, const Robot& robot) {
+  if (chain.channels.size() != kLegJointCount)
+    throw InputError(robot.servos.source, "the robot needs two legs of " + std::to_string(kLegJointCount) +
+                                              " joints (hip yaw, roll, pitch, knee, ankle pitch, roll); " +
+                                              limb_text(limb) + " has " + std::to_string(chain.channels.size()));
+  if (chain.tip_frame < 0)
+    throw InputError::at_line(robot.servos.source, chain.channels.back()->line,
+                              limb_text(limb) + " names no tip_link: a leg's tip link is its sole frame");
+  Leg leg;
+  std::copy(chain.coordinates.begin(), chain.coordinates.end(), leg.joint.begin());
+  leg.sole_link = chain.channels.back()->tip_link;
+  leg.sole_frame = chain.tip_frame;
+  return leg;
+}
+
+}  // namespace
+
+int Robot::coordinate_of(const ServoChannel& channel) const {
+  const int body = biped.model.bodyIndex(channel.joint);
+  assert(body > 0 && "the servo map was checked against this model");
+  return body - 1;
+}
 
 const RobotJoint& Robot::joint_of(const ServoChannel& channel) const {
   const RobotJoint* joint = model.find_joint(channel.joint);
@@ -10,10 +95,47 @@ const RobotJoint& Robot::joint_of(const ServoChannel& channel) const {
   return *joint;
 }
 
+const RobotJoint& Robot::joint_of_coordinate(int m) const {
+  const RobotJoint* joint = model.find_joint(coordinate_name(m));
+  assert(joint != nullptr && "every actuated coordinate is a revolute joint with a servo");
+  return *joint;
+}
+
 Robot load_robot(const std::string& urdf_path, const std::string& servo_map_path) {
+  UrdfRobot urdf = load_urdf(urdf_path);
   Robot robot;
-  robot.model = load_robot_model(urdf_path);
+  robot.model = std::move(urdf.model);
+  robot.biped.model = std::move(urdf.multibody);
   robot.servos = load_servo_map(servo_map_path, robot.model);
+  const dynamics::Model& multibody = robot.biped.model;
+  if (!(multibody.totalMass() > 0.0)) throw InputError(urdf_path, "the robot has no mass");
+  for (std::size_t body = 1; body < multibody.bodies.size(); ++body) {
+    const std::string& joint = multibody.bodies[body].joint_name;
+    if (robot.servos.find_joint(joint) == nullptr)
+      throw InputError(servo_map_path, "no servo drives the joint " + joint + " of " + urdf_path);
+  }
+
+  robot.mirror.resize(static_cast<std::size_t>(robot.actuated_count()));
+  for (int m = 0; m < robot.actuated_count(); ++m) robot.mirror[static_cast<std::size_t>(m)] = m;
+  for (const auto& [right, left] : kMirrorLimbs) {
+    const LimbChain right_chain = limb_chain(robot, right, urdf_path);
+    const LimbChain left_chain = limb_chain(robot, left, urdf_path);
+    if (right_chain.coordinates.size() != left_chain.coordinates.size())
+      throw InputError(servo_map_path, limb_text(right) + " has " + std::to_string(right_chain.coordinates.size()) +
+                                           " joints and " + limb_text(left) + " " +
+                                           std::to_string(left_chain.coordinates.size()) +
+                                           ": a left limb mirrors its right one joint for joint");
+    for (std::size_t k = 0; k < right_chain.coordinates.size(); ++k) {
+      robot.mirror[static_cast<std::size_t>(right_chain.coordinates[k])] = left_chain.coordinates[k];
+      robot.mirror[static_cast<std::size_t>(left_chain.coordinates[k])] = right_chain.coordinates[k];
+    }
+    if (right == Limb::kRightLeg) {
+      robot.legs[kRightLeg] = leg_of(right_chain, right, robot);
+      robot.legs[kLeftLeg] = leg_of(left_chain, left, robot);
+    }
+  }
+  robot.biped.right_sole = robot.legs[kRightLeg].sole_frame;
+  robot.biped.left_sole = robot.legs[kLeftLeg].sole_frame;
   return robot;
 }
 

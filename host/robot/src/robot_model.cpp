@@ -10,6 +10,7 @@
 
 #include "gait/common/error.hpp"
 #include "gait/common/file_io.hpp"
+#include "multibody.hpp"
 
 namespace gait::robot {
 namespace {
@@ -88,7 +89,7 @@ const RobotJoint* RobotModel::find_joint(std::string_view joint_name) const {
   return found == joints.end() ? nullptr : &*found;
 }
 
-RobotModel load_robot_model(const std::string& urdf_path) {
+UrdfRobot load_urdf(const std::string& urdf_path) {
   const std::string xml = read_text_file(urdf_path);
   urdf::ModelInterfaceSharedPtr urdf_model;
   std::string parse_error;
@@ -104,7 +105,8 @@ RobotModel load_robot_model(const std::string& urdf_path) {
   if (!urdf_model)
     throw InputError(urdf_path, "not a valid URDF: " + (parse_error.empty() ? std::string("urdfdom refused it") : parse_error));
 
-  RobotModel model;
+  UrdfRobot robot;
+  RobotModel& model = robot.model;
   model.source = urdf_path;
   model.name = urdf_model->getName();
   model.root_link = urdf_model->getRoot()->name;
@@ -113,7 +115,8 @@ RobotModel load_robot_model(const std::string& urdf_path) {
     if (joint->type == urdf::Joint::REVOLUTE) model.joints.push_back(checked_joint(*urdf_model, *joint, urdf_path));
   }
   if (model.joints.empty()) throw InputError(urdf_path, "has no revolute joints");
-  return model;
+  robot.multibody = build_multibody(*urdf_model, urdf_path);
+  return robot;
 }
 
 }  // namespace gait::robot

@@ -16,9 +16,18 @@ namespace {
 constexpr char kSeparator = ',';
 constexpr char kCommentMark = '#';
 
-enum Column : std::size_t { kJointColumn, kIdColumn, kDirectionColumn, kOffsetColumn, kColumnCount };
-constexpr std::array<std::string_view, kColumnCount> kColumnNames = {"urdf_joint", "dxl_id", "direction",
-                                                                     "zero_offset_units"};
+enum Column : std::size_t {
+  kJointColumn,
+  kIdColumn,
+  kDirectionColumn,
+  kOffsetColumn,
+  kLimbColumn,
+  kTipLinkColumn,
+  kColumnCount
+};
+constexpr std::array<std::string_view, kColumnCount> kColumnNames = {"urdf_joint",        "dxl_id", "direction",
+                                                                     "zero_offset_units", "limb",   "tip_link"};
+constexpr std::array<Limb, 5> kLimbs = {Limb::kNone, Limb::kRightLeg, Limb::kLeftLeg, Limb::kRightArm, Limb::kLeftArm};
 
 std::string expected_header() {
   std::string header;
@@ -72,7 +81,25 @@ double parse_offset(std::string_view token, const std::string& source, std::size
   return *offset;
 }
 
+Limb parse_limb(std::string_view token, const std::string& source, std::size_t line_number) {
+  for (Limb limb : kLimbs)
+    if (token == limb_name(limb)) return limb;
+  throw InputError::at_line(source, line_number,
+                            "limb " + quoted(token) + " is not right_leg, left_leg, right_arm, left_arm or empty");
+}
+
 }  // namespace
+
+std::string_view limb_name(Limb limb) {
+  switch (limb) {
+    case Limb::kNone: return "";
+    case Limb::kRightLeg: return "right_leg";
+    case Limb::kLeftLeg: return "left_leg";
+    case Limb::kRightArm: return "right_arm";
+    case Limb::kLeftArm: return "left_arm";
+  }
+  return "";
+}
 
 const ServoChannel* ServoMap::find_joint(std::string_view joint_name) const {
   const auto found = std::find_if(channels.begin(), channels.end(),
@@ -113,6 +140,9 @@ ServoMap parse_servo_map(std::string_view csv_text, const std::string& source, c
     channel.dxl_id = parse_id(fields[(*layout)[kIdColumn]], source, line_number);
     channel.direction = parse_direction(fields[(*layout)[kDirectionColumn]], source, line_number);
     channel.zero_offset_units = parse_offset(fields[(*layout)[kOffsetColumn]], source, line_number);
+    channel.limb = parse_limb(fields[(*layout)[kLimbColumn]], source, line_number);
+    channel.tip_link = std::string(fields[(*layout)[kTipLinkColumn]]);
+    channel.line = line_number;
 
     if (model.find_joint(channel.joint) == nullptr)
       throw InputError::at_line(source, line_number,

@@ -2,20 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "gait/common/error.hpp"
 #include "gait/table.h"
+#include "gait/table/writer.hpp"
 
 namespace gait::table {
 namespace {
 
 constexpr double kMicrosPerSecond = 1e6;
-constexpr double kPositionScale = GT_POS_ONE;                // Q4
-constexpr double kVelocityScale = 1 << GT_VEL_FRAC_BITS;     // Q2
-constexpr double kVelocityMaxQ = std::numeric_limits<std::int16_t>::max();
 
 std::string fixed_text(double value, int decimals) {
   std::ostringstream text;
@@ -75,27 +72,6 @@ KeyLayout choose_layout(const KeyOptions& keys, std::size_t knot_count, std::uin
   return {knot_count, "one per spline knot, so the table is the spline up to quantisation"};
 }
 
-std::int16_t position_q(const robot::ServoChannel& channel, double q_rad, double t_s, const std::string& servo_source) {
-  const double units = channel.units_from_rad(q_rad);
-  const long q = std::lround(units * kPositionScale);
-  if (q < 0 || q > GT_POS_MAX_Q)
-    throw InputError(servo_source, channel.joint + " (ID " + std::to_string(channel.dxl_id) + ") would need servo position " +
-                                       fixed_text(units, 1) + " at t = " + fixed_text(t_s, 3) + " s, outside 0.." +
-                                       std::to_string(GT_SERVO_POSITION_MAX) + ": check its zero offset and direction");
-  return static_cast<std::int16_t>(q);
-}
-
-std::int16_t velocity_q(const robot::ServoChannel& channel, double qdot_rad_s, double t_s,
-                        const std::string& servo_source) {
-  const double units_per_s = channel.units_per_s_from_rad_per_s(qdot_rad_s);
-  const double q = std::round(units_per_s * kVelocityScale);
-  if (std::abs(q) > kVelocityMaxQ)
-    throw InputError(servo_source, channel.joint + " would move at " + fixed_text(units_per_s, 0) + " units/s at t = " +
-                                       fixed_text(t_s, 3) + " s, more than a table stores (" +
-                                       fixed_text(kVelocityMaxQ / kVelocityScale, 0) + "); use a longer stride");
-  return static_cast<std::int16_t>(q);
-}
-
 }  // namespace
 
 CompiledTable compile_table(const retarget::RobotTrajectory& trajectory, const robot::ServoMap& servos,
@@ -107,56 +83,26 @@ CompiledTable compile_table(const retarget::RobotTrajectory& trajectory, const r
   const KeyLayout layout =
       choose_layout(options.keys, trajectory.joints.front().spline.knot_count(), duration_us, joint_count);
 
-  std::vector<const robot::ServoChannel*> channels;
-  std::vector<std::uint8_t> dxl_ids;
-  for (const retarget::JointTrajectory& joint : trajectory.joints) {
-    const robot::ServoChannel* channel = servos.find_joint(joint.joint);
-    if (channel == nullptr) throw std::invalid_argument("compile_table: no servo for " + joint.joint);
-    channels.push_back(channel);
-    dxl_ids.push_back(channel->dxl_id);
-  }
+  if (servos.channels.size() != joint_count)
+    throw std::logic_error("compile_table: the trajectory has other joints than the servo map");
+  for (std::size_t j = 0; j < joint_count; ++j)
+    if (trajectory.joints[j].joint != servos.channels[j].joint)
+      throw std::logic_error("compile_table: the trajectory is not in servo-map order at " + trajectory.joints[j].joint);
 
-  const auto key_count = static_cast<std::uint16_t>(layout.segments + 1);
-  const gt_layout_t table_layout{static_cast<std::uint8_t>(joint_count), key_count, options.tick_us, GT_FLAG_LOOP,
-                                 dxl_ids.data(), options.name.c_str()};
-  CompiledTable compiled;
-  compiled.image.resize(gt_image_bytes(table_layout.joint_count, key_count));
-  if (compiled.image.empty() || gt_image_init(compiled.image.data(), compiled.image.size(), &table_layout) == 0)
-    throw std::logic_error("compile_table: the checked layout does not fit a table image");
-
-  std::vector<std::int16_t> first_pos_q;
-  std::vector<std::int16_t> first_vel_q;
-  for (std::size_t k = 0; k <= layout.segments; ++k) {
-    // Integer key times, spread evenly; the last is the whole stride.
-    const auto time_us = static_cast<std::uint32_t>(
-        (static_cast<std::uint64_t>(k) * duration_us + layout.segments / 2) / layout.segments);
-    std::vector<std::int16_t> pos_q(joint_count);
-    std::vector<std::int16_t> vel_q(joint_count);
-    if (k == layout.segments) {
-      // The loop seam: the last key repeats the first exactly, as GT_FLAG_LOOP requires.
-      pos_q = first_pos_q;
-      vel_q = first_vel_q;
-    } else {
-      const double t_s = static_cast<double>(time_us) / kMicrosPerSecond;
-      for (std::size_t j = 0; j < joint_count; ++j) {
-        const retarget::PeriodicSpline& spline = trajectory.joints[j].spline;
-        pos_q[j] = position_q(*channels[j], spline.position(t_s), t_s, servos.source);
-        vel_q[j] = velocity_q(*channels[j], spline.velocity(t_s), t_s, servos.source);
-      }
-      if (k == 0) {
-        first_pos_q = pos_q;
-        first_vel_q = vel_q;
-      }
+  // Integer key times, spread evenly; the loop seam at the whole stride.
+  std::vector<Key> keys(layout.segments);
+  for (std::size_t k = 0; k < layout.segments; ++k) {
+    Key& key = keys[k];
+    key.time_us = static_cast<std::uint32_t>((static_cast<std::uint64_t>(k) * duration_us + layout.segments / 2) / layout.segments);
+    const double t_s = static_cast<double>(key.time_us) / kMicrosPerSecond;
+    for (const retarget::JointTrajectory& joint : trajectory.joints) {
+      key.q_rad.push_back(joint.spline.position(t_s));
+      key.qd_rad_s.push_back(joint.spline.velocity(t_s));
     }
-    gt_image_set_key(compiled.image.data(), static_cast<std::uint16_t>(k), time_us, pos_q.data(), vel_q.data());
   }
-  gt_image_seal(compiled.image.data());
-
-  // The firmware's own check: a table this compiler writes must open.
-  gt_table_t view;
-  const gt_status_t status = gt_table_open(&view, compiled.image.data(), compiled.image.size());
-  if (status != GT_OK)
-    throw std::logic_error(std::string("compile_table: the compiled table fails its own check: ") + gt_status_text(status));
+  CompiledTable compiled;
+  compiled.image = write_looping_table(keys, duration_us, servos, TableHeader{options.tick_us, options.name});
+  const std::size_t key_count = layout.segments + 1;
   compiled.key_count = key_count;
   compiled.duration_us = duration_us;
   compiled.key_rule = layout.rule;

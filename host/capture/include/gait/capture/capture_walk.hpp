@@ -21,7 +21,7 @@
 #include "gait/capture/gait_events.hpp"
 #include "gait/capture/marker_ik.hpp"
 #include "gait/capture/marker_set.hpp"
-#include "gait/dynamics/model.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gait::capture {
 
@@ -54,6 +54,6 @@ struct CaptureWalk {
 /// Steps 2–5 above on the points of one recording. Throws InputError(markers.source, ...) when the file
 /// holds no usable walk: no known marker set, the points never seen together, a gap too long to fill,
 /// no stride (fewer than two heel strikes of one foot), no right heel strike.
-CaptureWalk solve_capture_walk(const dynamics::Model& robot, const MarkerSet& markers);
+CaptureWalk solve_capture_walk(const robot::Robot& robot, const MarkerSet& markers);
 
 }  // namespace gait::capture

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "gait/capture/marker_set.hpp"
-#include "gait/dynamics/model.hpp"
+#include "gait/robot/robot.hpp"
 #include "gait/motion/motion.hpp"
 
 namespace gait::capture {
@@ -113,10 +113,10 @@ struct MarkerIkResult {
 
 /// Solves eq. (18) for every frame of `markers`, which must have every point of `map` visible in every
 /// frame (fill gaps and cut to visible_frames() first). `up_lab` is the lab's up direction (any length),
-/// e.g. the vertical axis of detect_gait_events()' WalkAxes. The model needs the Bioloid leg joints and links
-/// (r_/l_hip_twist_joint ... r_/l_ankle_lateral_joint, *_lower_leg_link, *_ankle_lateral_link, *_sole_link).
+/// e.g. the vertical axis of detect_gait_events()' WalkAxes. The robot's legs (robot::Robot::legs) are solved:
+/// hip, knee and ankle at the origins of the hip roll's, knee's and ankle roll's links, the toe on the sole.
 /// Throws InputError(markers.source, ...) for a missing or invisible point or a degenerate pelvis.
-MarkerIkResult solve_marker_ik(const dynamics::Model& robot, const MarkerSet& markers, const IkMarkerMap& map,
+MarkerIkResult solve_marker_ik(const robot::Robot& robot, const MarkerSet& markers, const IkMarkerMap& map,
                                const Point3_m& up_lab, const MarkerIkOptions& options = {});
 
 }  // namespace gait::capture

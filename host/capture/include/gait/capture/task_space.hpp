@@ -25,7 +25,7 @@
 /// millimetres from where the human chain puts it.
 
 #include "gait/capture/marker_ik.hpp"
-#include "gait/dynamics/model.hpp"
+#include "gait/robot/robot.hpp"
 #include "gait/motion/motion.hpp"
 
 namespace gait::capture {
@@ -39,8 +39,8 @@ struct TaskSpaceOptions {
 /// symmetric walk (period_s set) whose phase 0 is the right heel strike, with the columns `<c>_r` and
 /// `<c>_l` of every motion::kLegCoordinates entry in radians (GaitCycle::sample()). The result's
 /// `targets` are each leg's ankle, sole-front and sole-side points, `robot_segment_m` thigh and shank,
-/// `period_s` the stride's; no foot yaw is taken out or pitch added. The model needs the Bioloid leg
-/// joints and links (as solve_marker_ik). Throws InputError naming the motion for a missing column.
-MarkerIkResult solve_task_space(const dynamics::Model& robot, const motion::Motion& stride, const TaskSpaceOptions& options = {});
+/// `period_s` the stride's; no foot yaw is taken out or pitch added. The robot's legs are solved as in
+/// solve_marker_ik. Throws InputError naming the motion for a missing column.
+MarkerIkResult solve_task_space(const robot::Robot& robot, const motion::Motion& stride, const TaskSpaceOptions& options = {});
 
 }  // namespace gait::capture

@@ -52,14 +52,6 @@ template <typename Scalar> struct BipedTpl {
 };
 using Biped = BipedTpl<double>;
 
-/// The 18 joints of the Bioloid Type A URDF, in Dynamixel ID order (1..18).
-const std::array<const char*, 18>& bioloidJointNames();
-
-/// Loads the Bioloid URDF and checks it has exactly the 18 expected joints and both sole links.
-/// Throws ModelError ("<path>: <problem>") otherwise.
-Biped loadBioloid(const std::string& urdf_path, const std::string& right_sole_link = "r_sole_link",
-                  const std::string& left_sole_link = "l_sole_link");
-
 /// Tolerances for "this foot is on the ground and does not move".
 struct ContactTolerances {
   double ground_height_m = 1e-3;          ///< |z| of a stance sole

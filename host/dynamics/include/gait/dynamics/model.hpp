@@ -1,5 +1,5 @@
-// The immutable description of a floating-base kinematic tree, built once from a URDF, and the scratch
-// Data every algorithm writes into. Algorithms take (const Model&, Data&, inputs...) and return a reference
+// The immutable description of a floating-base kinematic tree (host/robot builds it once from the URDF),
+// and the scratch Data every algorithm writes into. Algorithms take (const Model&, Data&, inputs...) and return a reference
 // into Data; Data is sized in its constructor, so calls allocate nothing.
 #pragma once
 
@@ -10,12 +10,6 @@
 #include "gait/dynamics/spatial.hpp"
 
 namespace gait::dynamics {
-
-/// Bad model input (a URDF that cannot be used): the message is one line naming the file and the problem.
-class ModelError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class JointType { kFreeFlyer, kRevolute };
 
@@ -167,12 +161,6 @@ GAIT_DYNAMICS_INLINE SE3Tpl<Scalar> jointLocalPlacement(const BodyTpl<Scalar>& b
   if (body.placement_is_translation) return SE3Tpl<Scalar>(joint_rotation, body.joint_placement.translation);
   return SE3Tpl<Scalar>(body.joint_placement.rotation.lazyProduct(joint_rotation), body.joint_placement.translation);
 }
-
-/// Builds the floating-base model of a URDF through urdfdom: the root link floats, revolute and continuous
-/// joints move, fixed joints are merged into their parent body; every link becomes a frame.
-/// Throws ModelError ("<path>: <problem>") for an unreadable file, an unsupported joint type, a
-/// non-finite number or a negative mass.
-Model buildModelFromUrdf(const std::string& urdf_path);
 
 /// The neutral configuration: base at the origin with identity orientation, joints at 0.
 template <typename Scalar> VectorX<Scalar> neutralConfiguration(const ModelTpl<Scalar>& model) {

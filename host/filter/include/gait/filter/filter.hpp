@@ -16,7 +16,7 @@
 #include "gait/filter/solve.hpp"
 #include "gait/filter/step_problem.hpp"
 #include "gait/retarget/retarget.hpp"
-#include "gait/robot/servo_map.hpp"
+#include "gait/robot/robot.hpp"
 #include "gait/table.h"
 
 namespace gait::filter {
@@ -56,8 +56,9 @@ struct FilterResult {
 /// One line of progress for stderr.
 using LogFn = std::function<void(const std::string&)>;
 
-FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& servos,
-                       const retarget::RobotTrajectory& raw, const FilterOptions& options, const LogFn& log = {});
+/// Filters `raw` (the retarget of a stride onto `robot`) into a table for `robot`.
+FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajectory& raw, const FilterOptions& options,
+                       const LogFn& log = {});
 
 /// series.csv of a filter result, one row per dense-check sample (the plots' data): time, support, per
 /// joint the filtered q, the reference q, the filtered and the raw torque, then the filtered and raw ZMP

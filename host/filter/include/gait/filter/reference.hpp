@@ -8,7 +8,6 @@
 #include <array>
 #include <vector>
 
-#include "gait/dynamics/model.hpp"
 #include "gait/filter/step_problem.hpp"
 #include "gait/retarget/retarget.hpp"
 
@@ -18,12 +17,12 @@ class RetargetReference {
  public:
   /// \param[in] step_s the filter's step T: the retarget's stride is stretched to 2T.
   /// Throws std::invalid_argument if a model joint has no trajectory.
-  RetargetReference(const retarget::RobotTrajectory& trajectory, const dynamics::Model& model, double step_s);
+  RetargetReference(const retarget::RobotTrajectory& trajectory, const robot::Robot& robot, double step_s);
 
   double step_s() const { return step_s_; }
   /// Retarget time per filter time: retarget stride / (2T).
   double time_scale() const { return time_scale_; }
-  /// q_ref of leg joint j (legJointNames order) at t in [0, T] of the right-stance step.
+  /// q_ref of filtered joint j (filteredCoordinates() order) at t in [0, T] of the right-stance step.
   double leg(int leg_joint, double t_s) const;
   ReferenceFn stepFunction() const;
   /// The whole reference stride (both steps) at stride time t in [0, 2T): q, q̇, q̈ in model order.
@@ -34,7 +33,7 @@ class RetargetReference {
   double step_s_;
   double time_scale_;
   std::vector<const retarget::PeriodicSpline*> splines_;  // model order
-  std::array<int, kLegJointCount> leg_model_index_{};
+  std::array<int, kFilteredJointCount> leg_model_index_{};
 };
 
 }  // namespace gait::filter

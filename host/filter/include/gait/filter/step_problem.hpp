@@ -49,14 +49,18 @@
 
 #include "gait/dynamics/contact.hpp"
 #include "gait/filter/bspline.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gait::filter {
 
-/// The 12 leg joints the filter optimises, in Dynamixel ID order 7..18: right and left alternate, so
-/// the mirror partner of leg joint j is j ^ 1.
-constexpr int kLegJointCount = 12;
-const std::array<const char*, kLegJointCount>& legJointNames();
+/// The joints the filter optimises: both legs', right and left alternating from the hip down. Filtered
+/// joint j is joint j / 2 (robot::LegJoint) of leg j % 2 (robot::LegSide), so the mirror partner of
+/// filtered joint j is j ^ 1.
+constexpr int kFilteredJointCount = static_cast<int>(robot::kLegCount * robot::kLegJointCount);
 constexpr int mirrorLegJoint(int leg_joint) { return leg_joint ^ 1; }
+constexpr robot::LegJoint legJointOf(int leg_joint) { return static_cast<robot::LegJoint>(leg_joint >> 1); }
+/// The actuated coordinate (q_b index) of every filtered joint.
+std::array<int, kFilteredJointCount> filteredCoordinates(const robot::Robot& robot);
 
 /// The fewest collocation points: both ends and mid-step.
 constexpr int kMinCollocationPoints = 3;
@@ -144,7 +148,7 @@ struct ConstraintInfo {
 
 class StepProblem {
  public:
-  StepProblem(const dynamics::Biped& biped, const StepConfig& config, const ReferenceFn& reference);
+  StepProblem(const robot::Robot& robot, const StepConfig& config, const ReferenceFn& reference);
   ~StepProblem();
   StepProblem(const StepProblem&) = delete;
   StepProblem& operator=(const StepProblem&) = delete;
@@ -152,7 +156,9 @@ class StepProblem {
   const StepConfig& config() const { return config_; }
   const ClampedCubicBSpline& spline() const { return spline_; }
   const dynamics::Biped& biped() const { return biped_; }
-  int variable_count() const { return kLegJointCount * config_.control_points; }
+  /// The mirror map E over the actuated coordinates (robot::Robot::mirror).
+  const std::vector<int>& mirror() const { return mirror_; }
+  int variable_count() const { return kFilteredJointCount * config_.control_points; }
   int inequality_count() const { return static_cast<int>(inequality_info_.size()); }
   int equality_count() const { return static_cast<int>(equality_info_.size()); }
   const std::vector<ConstraintInfo>& inequality_info() const { return inequality_info_; }
@@ -160,7 +166,7 @@ class StepProblem {
   const std::vector<double>& lower_bounds() const { return lower_; }
   const std::vector<double>& upper_bounds() const { return upper_; }
   /// Model index (into q_b) of each leg joint.
-  const std::array<int, kLegJointCount>& legModelIndex() const { return leg_model_index_; }
+  const std::array<int, kFilteredJointCount>& legModelIndex() const { return leg_model_index_; }
   double weight_n() const { return weight_n_; }
 
   /// The cost J (rad²) and, if grad is not null, its gradient.
@@ -192,9 +198,10 @@ class StepProblem {
   void chainPointRow(int point_row, double sign, double* out) const;
 
   dynamics::Biped biped_;
+  std::vector<int> mirror_;
   StepConfig config_;
   ClampedCubicBSpline spline_;
-  std::array<int, kLegJointCount> leg_model_index_{};
+  std::array<int, kFilteredJointCount> leg_model_index_{};
   double weight_n_ = 0.0;
   std::vector<double> times_;
   std::vector<char> double_support_;     // per collocation point

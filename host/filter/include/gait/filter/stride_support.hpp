@@ -10,7 +10,7 @@
 /// `t < T ? right : left`). A table is read as such a filter stride when
 ///  1. it loops, has an odd number of keys, and its middle key lies at exactly half the duration D;
 ///  2. every key of the second half is the mirror of the key D/2 earlier: each joint at the angle its
-///     mirror partner (mirrorIndex(), the filter's E) played then, within the rounding of the two keys
+///     mirror partner (robot::Robot::mirror, the filter's E) played then, within the rounding of the two keys
 ///     to Q4 (1/16 servo unit);
 ///  3. at t = 0 and t = D/2 both soles are flat on the ground, as the filter's step ends are: the swing
 ///     sole within the dense check's touchdown height and tilt (CheckLimits defaults) of the stance sole.
@@ -35,15 +35,15 @@
 #include <vector>
 
 #include "gait/dynamics/contact.hpp"
-#include "gait/robot/servo_map.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gait::filter {
 
 class StrideSupport {
  public:
   /// Derives the plan of a table image that gt_table_open() accepts (else std::invalid_argument). A table
-  /// that drives an ID `servos` does not map onto a joint of `biped` is unplanned.
-  StrideSupport(const std::vector<std::uint8_t>& image, const robot::ServoMap& servos, const dynamics::Biped& biped);
+  /// that drives an ID the robot's servo map does not have is unplanned.
+  StrideSupport(const std::vector<std::uint8_t>& image, const robot::Robot& robot);
 
   /// True if the table is a filter stride (see the file comment).
   bool planned() const { return planned_; }

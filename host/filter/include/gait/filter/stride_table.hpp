@@ -15,14 +15,11 @@
 
 #include "gait/dynamics/contact.hpp"
 #include "gait/filter/step_problem.hpp"
-#include "gait/robot/servo_map.hpp"
+#include "gait/robot/robot.hpp"
 #include "gait/table.h"
+#include "gait/table/writer.hpp"
 
 namespace gait::filter {
-
-/// Mirror map E on model order: mirror[m] is the model index of joint m's left/right partner (itself
-/// for a joint without one).
-std::vector<int> mirrorIndex(const dynamics::Model& model);
 
 /// The support phase at stride time t (taken modulo the stride 2T) of the filter's stride of steps T
 /// with double-support phases of S: double support on [0, S], right single support on (S, T), double on
@@ -30,19 +27,19 @@ std::vector<int> mirrorIndex(const dynamics::Model& model);
 dynamics::Support strideSupport(double t_s, double step_s, double double_support_s = 0.0);
 
 /// The filtered stride at stride time t in [0, 2T]: q, q̇, q̈ in model order, and the support.
-dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, const std::vector<int>& mirror,
-                              double t_s, double* q_b, double* qd_b, double* qdd_b);
+/// The second step is the first's mirror image through problem.mirror() (the filter's E).
+dynamics::Support strideState(const StepProblem& problem, const std::vector<double>& x, double t_s, double* q_b,
+                              double* qd_b, double* qdd_b);
 
-/// Writes the looping stride table (servo-map joint order) with the shared C writer. Throws
-/// std::invalid_argument if a joint would leave the servo range or the speed a table stores.
+/// Writes the looping stride table (servo-map joint order) with the one table writer; throws as
+/// table::write_looping_table().
 std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std::vector<double>& x,
-                                           const robot::ServoMap& servos, const std::string& name,
-                                           std::uint16_t tick_us);
+                                           const robot::Robot& robot, const table::TableHeader& header);
 
 class TablePlayer {
  public:
   /// \param[in] image an image that gt_table_open accepts (else std::invalid_argument); copied.
-  TablePlayer(std::vector<std::uint8_t> image, const robot::ServoMap& servos, const dynamics::Model& model);
+  TablePlayer(std::vector<std::uint8_t> image, const robot::Robot& robot);
   TablePlayer(const TablePlayer&) = delete;
   TablePlayer& operator=(const TablePlayer&) = delete;
 

@@ -61,8 +61,7 @@ struct RobotTrajectory {
 
 /// Retargets `stride`, one period of a symmetric human walk (Motion::period_s > 0, e.g.
 /// GaitCycle::sample()), onto `robot`. Throws InputError if a human column is missing (naming the
-/// motion), a leg joint has no servo (naming the servo map), or a URDF axis does not match its human
-/// axis (naming the URDF).
+/// motion) or a URDF axis does not match its human axis (naming the URDF).
 RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot, const RetargetOptions& options);
 
 /// The inverse of the leg-joint mapping: robot leg-joint trajectories (columns named after the URDF

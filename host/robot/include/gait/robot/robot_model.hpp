@@ -1,13 +1,16 @@
 #pragma once
 /// \file
-/// The URDF as the compiler needs it: the revolute joints, their limits, and the direction of each joint
-/// axis in the root link's frame at q = 0. The retarget derives its sign conventions from those axes, so
-/// the URDF stays the one source of truth for them.
+/// The URDF as the compiler needs it, read once (urdfdom): the revolute joints, their limits and the
+/// direction of each joint axis in the root link's frame at q = 0, and the floating-base multibody tree
+/// the dynamics run on. The retarget derives its sign conventions from those axes, so the URDF stays the
+/// one source of truth for them. This is the only code that reads a URDF.
 
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "gait/dynamics/model.hpp"
 
 namespace gait::robot {
 
@@ -39,8 +42,18 @@ struct RobotModel {
   const RobotJoint* find_joint(std::string_view joint_name) const;
 };
 
-/// Reads and checks a URDF: it must parse (urdfdom), and every revolute joint must have limits with
-/// lower < upper and a non-zero axis. Throws InputError(urdf_path, ...) with urdfdom's own reason.
-RobotModel load_robot_model(const std::string& urdf_path);
+/// One URDF, parsed once: its joints as above and its multibody tree (the root link floats, revolute and
+/// continuous joints move, fixed joints merge into their parent body, every link is a frame; the children
+/// of a link in joint-name order).
+struct UrdfRobot {
+  RobotModel model;
+  dynamics::Model multibody;
+};
+
+/// Reads and checks a URDF: it must parse (urdfdom), every revolute joint must have limits with
+/// lower < upper, a positive velocity limit and a non-zero axis, every joint must be revolute, continuous
+/// or fixed, and the inertials finite and not negative. Throws InputError(urdf_path, ...) with
+/// urdfdom's own reason where it has one.
+UrdfRobot load_urdf(const std::string& urdf_path);
 
 }  // namespace gait::robot

@@ -25,12 +25,21 @@ constexpr double kServoUnitsPerRad = kServoMaxUnits / kServoTravelRad;
 constexpr std::uint8_t kFirstDxlId = 1;
 constexpr std::uint8_t kServoCount = 18;
 
+/// The limb a joint belongs to. A limb is one chain of joints from the root link outwards; a right limb
+/// and its left namesake are mirror images, joint for joint. The legs are what the compiler walks on.
+enum class Limb { kNone, kRightLeg, kLeftLeg, kRightArm, kLeftArm };
+/// The servo map's name of a limb: "right_leg", "left_leg", "right_arm", "left_arm", or "" for none.
+std::string_view limb_name(Limb limb);
+
 /// One line of the servo map: a URDF joint and the servo that drives it.
 struct ServoChannel {
   std::string joint;              ///< URDF joint name
   std::uint8_t dxl_id = 0;        ///< Dynamixel ID, kFirstDxlId .. kFirstDxlId + kServoCount - 1
   int direction = 1;              ///< +1 if servo units grow with q, -1 if they fall
   double zero_offset_units = 0.0; ///< servo position at q = 0, minus kServoCentreUnits
+  Limb limb = Limb::kNone;        ///< the limb of the joint
+  std::string tip_link;           ///< the URDF link the limb ends in (a leg: its sole frame); may be empty
+  std::size_t line = 0;           ///< the line of the servo map that defines it, for messages
 
   /// Goal position in servo units (fractional) for the joint angle q_rad.
   double units_from_rad(double q_rad) const {
@@ -54,9 +63,10 @@ struct ServoMap {
 };
 
 /// Parses servo-map CSV text: '#' comment lines, then the header `urdf_joint,dxl_id,direction,
-/// zero_offset_units` (any order), then one servo per line. Checks that every ID 1..18 appears exactly once,
-/// that no joint appears twice, that each direction is +1 or -1 and that each joint is a revolute joint of
-/// `model`. Throws InputError(source, "line N: ...").
+/// zero_offset_units,limb,tip_link` (any order), then one servo per line. Checks that every ID 1..18
+/// appears exactly once, that no joint appears twice, that each direction is +1 or -1, that each limb is
+/// one of limb_name()'s and that each joint is a revolute joint of `model`. Throws
+/// InputError(source, "line N: ..."). How the limbs fit the URDF is checked by load_robot().
 ServoMap parse_servo_map(std::string_view csv_text, const std::string& source, const RobotModel& model);
 /// Reads and parses a servo-map file.
 ServoMap load_servo_map(const std::string& csv_path, const RobotModel& model);

@@ -1,8 +1,7 @@
 #pragma once
 /// \file
-/// Keyframes from the robot's stride: the splines are sampled at the key times, converted to servo units
-/// through the servo map, quantised (positions Q4, velocities Q2) and written with the shared table
-/// writer as one looping stride (GT_FLAG_LOOP: the last key repeats the first).
+/// Keyframes from the robot's kinematic stride: the splines are sampled at the key times and written by
+/// write_looping_table() (writer.hpp) as one looping stride.
 
 #include <cstddef>
 #include <cstdint>
@@ -44,8 +43,8 @@ struct CompiledTable {
   std::string key_rule;  ///< why this many keys, for the summary
 };
 
-/// Samples, quantises and writes the table. Throws InputError(servos.source, ...) if a joint would leave
-/// the servo range 0..1023 or need a speed the format cannot store, and InputError("--keys"/
+/// Samples and writes the table; `trajectory` is in servo-map order (as retarget() makes it). Throws as
+/// write_looping_table() for a joint the servos cannot play, and InputError("--keys"/
 /// "--key-period-ms", ...) for a key layout that the format cannot hold.
 CompiledTable compile_table(const retarget::RobotTrajectory& trajectory, const robot::ServoMap& servos,
                             const TableOptions& options);

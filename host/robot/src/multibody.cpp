@@ -1,22 +1,26 @@
-// buildModelFromUrdf: urdfdom's parse tree -> ModelTpl<double>. The only place that knows about URDF.
+// urdfdom's parse tree -> the dynamics' floating-base ModelTpl<double>.
+#include "multibody.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <functional>
 #include <string>
 #include <vector>
 
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
+#include "gait/common/error.hpp"
 
-#include "gait/dynamics/model.hpp"
-
-namespace gait::dynamics {
+namespace gait::robot {
 namespace {
 
-[[noreturn]] void fail(const std::string& path, const std::string& problem) {
-  throw ModelError(path + ": " + problem);
-}
+using dynamics::BodyTpl;
+using dynamics::Inertia;
+using dynamics::JointType;
+using dynamics::Matrix3;
+using dynamics::Model;
+using dynamics::RotationKind;
+using dynamics::SE3;
+using dynamics::Vector3;
+
+[[noreturn]] void fail(const std::string& path, const std::string& problem) { throw InputError(path, problem); }
 
 Vector3<double> toVector(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
 
@@ -118,14 +122,8 @@ class TreeBuilder {
 
 }  // namespace
 
-Model buildModelFromUrdf(const std::string& urdf_path) {
-  std::ifstream file(urdf_path);
-  if (!file) fail(urdf_path, "cannot open the file");
-  // urdfdom reports parse errors on stderr through console_bridge; we report them as one line instead.
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(urdf_path);
-  if (!urdf) fail(urdf_path, "not a valid URDF (urdfdom could not parse it)");
-  const urdf::LinkConstSharedPtr root = urdf->getRoot();
+Model build_multibody(const urdf::ModelInterface& urdf, const std::string& urdf_path) {
+  const urdf::LinkConstSharedPtr root = urdf.getRoot();
   if (!root) fail(urdf_path, "the URDF has no root link");
 
   Model model;
@@ -141,10 +139,9 @@ Model buildModelFromUrdf(const std::string& urdf_path) {
   model.nq = 7;
   model.nv = 6;
 
-  TreeBuilder builder(urdf_path, *urdf, model);
+  TreeBuilder builder(urdf_path, urdf, model);
   builder.addLink(*root, 0, SE3());
-  if (model.totalMass() <= 0.0) fail(urdf_path, "the robot has no mass");
   return model;
 }
 
-}  // namespace gait::dynamics
+}  // namespace gait::robot
