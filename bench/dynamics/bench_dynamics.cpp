@@ -21,6 +21,7 @@
 #include "gait/dynamics/contact.hpp"
 #include "gait/dynamics/crba.hpp"
 #include "gait/dynamics/rnea.hpp"
+#include "gait/robot/robot.hpp"
 
 namespace gd = gait::dynamics;
 using Clock = std::chrono::steady_clock;
@@ -122,7 +123,8 @@ void printTable(const char* clock_name, const std::vector<double>& ns) {
 
 int main(int argc, char** argv) {
   const char* urdf = argc > 1 ? argv[1] : GAIT_BIOLOID_URDF;
-  const gd::Biped biped = gd::loadBioloid(urdf);
+  const char* servo_map = argc > 2 ? argv[2] : GAIT_BIOLOID_SERVO_MAP;
+  const gd::Biped biped = gait::robot::load_robot(urdf, servo_map).biped;
   const gd::Model& ours = biped.model;
   const pinocchio::Model pin_model = toPinocchio(ours);
   pinocchio::Data pin_data(pin_model);

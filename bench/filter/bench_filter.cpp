@@ -18,12 +18,11 @@ int main(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   filter::FilterOptions options;
   if (argc > 1) options.step.step_s = std::atof(argv[1]);
-  const dynamics::Biped biped = dynamics::loadBioloid(GAIT_BIOLOID_URDF);
   const robot::Robot robot = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
   const retarget::RobotTrajectory raw = retarget::retarget(motion::builtin_walk().sample(), robot, {});
-  const filter::RetargetReference reference(raw, biped.model, options.step.step_s);
+  const filter::RetargetReference reference(raw, robot, options.step.step_s);
 
-  filter::StepProblem problem(biped, options.step, reference.stepFunction());
+  filter::StepProblem problem(robot, options.step, reference.stepFunction());
   const std::vector<double> x0 = problem.referenceFit();
   std::vector<double> g(problem.inequality_count()), jac(problem.inequality_count() * problem.variable_count());
   const auto t0 = clock::now();
@@ -40,7 +39,7 @@ int main(int argc, char** argv) {
 
   const auto t1 = clock::now();
   const double cpu1 = cpu_s();
-  const filter::FilterResult result = filter::runFilter(biped, robot.servos, raw, options);
+  const filter::FilterResult result = filter::runFilter(robot, raw, options);
   const double full_s = std::chrono::duration<double>(clock::now() - t1).count();
   std::printf("whole filter (solve, table, dense check, %d refinements): %.3f s wall, %.3f s CPU, dense check %s\n",
               result.refinements_used, full_s, cpu_s() - cpu1, result.passed ? "passes" : "fails");

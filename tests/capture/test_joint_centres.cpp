@@ -29,9 +29,9 @@ using test::reference_file;
 
 constexpr double kPi = 3.14159265358979323846;
 
-const dynamics::Model& robot() {
-  static const dynamics::Model model = dynamics::buildModelFromUrdf(GAIT_BIOLOID_URDF);
-  return model;
+const robot::Robot& robot() {
+  static const robot::Robot loaded = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
+  return loaded;
 }
 
 Eigen::Matrix3d pitch(double angle_rad) { return Eigen::AngleAxisd(angle_rad, Vector3d::UnitY()).toRotationMatrix(); }

@@ -20,9 +20,9 @@ namespace {
 using test::expect_input_error;
 using test::reference_file;
 
-const dynamics::Model& robot() {
-  static const dynamics::Model model = dynamics::buildModelFromUrdf(GAIT_BIOLOID_URDF);
-  return model;
+const robot::Robot& robot() {
+  static const robot::Robot loaded = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
+  return loaded;
 }
 
 const IkMarkerMap& bvh_map() { return known_ik_maps().at(1); }

@@ -18,9 +18,9 @@
 namespace gait::capture {
 namespace {
 
-const dynamics::Model& bioloid() {
-  static const dynamics::Model model = dynamics::buildModelFromUrdf(GAIT_BIOLOID_URDF);
-  return model;
+const robot::Robot& bioloid() {
+  static const robot::Robot loaded = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
+  return loaded;
 }
 
 constexpr std::size_t kFrames = 64;

@@ -26,7 +26,6 @@ using namespace gait;
 
 // The model, robot and built-in retarget, loaded once for all tests.
 struct Inputs {
-  dynamics::Biped biped = dynamics::loadBioloid(GAIT_BIOLOID_URDF);
   robot::Robot robot = robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
   retarget::RobotTrajectory raw = retarget::retarget(motion::builtin_walk().sample(), robot, {});
 };
@@ -38,7 +37,7 @@ const Inputs& inputs() {
 // The default filter on the built-in walk, run once and shared by the tests that inspect its result.
 const filter::FilterResult& builtinResult() {
   static const filter::FilterResult result =
-      filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, filter::FilterOptions());
+      filter::runFilter(inputs().robot, inputs().raw, filter::FilterOptions());
   return result;
 }
 
@@ -68,8 +67,8 @@ TEST(BSpline, BasisSumsToOneAndDerivativesMatchFiniteDifferences) {
 // equalities) and central finite differences of the same functions; the cost gradient is checked inline.
 std::pair<double, double> jacobianErrors(const filter::StepConfig& config) {
   const Inputs& in = inputs();
-  const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
-  filter::StepProblem problem(in.biped, config, reference.stepFunction());
+  const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
+  filter::StepProblem problem(in.robot, config, reference.stepFunction());
   std::vector<double> x = problem.referenceFit();
   // Move off the fit so no term is at a stationary point.
   for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.02 * std::sin(1.7 * static_cast<double>(i));
@@ -131,8 +130,8 @@ TEST(StepProblem, EvaluationAllocatesNothing) {
   for (const double double_support_s : {0.0, 0.2}) {
     filter::StepConfig config;
     config.double_support_s = double_support_s;
-    const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
-    filter::StepProblem problem(in.biped, config, reference.stepFunction());
+    const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
+    filter::StepProblem problem(in.robot, config, reference.stepFunction());
     std::vector<double> x = problem.referenceFit();
     const int n = problem.variable_count(), mi = problem.inequality_count(), me = problem.equality_count();
     std::vector<double> grad(n), g(mi), jg(static_cast<std::size_t>(mi) * n), h(me), jh(static_cast<std::size_t>(me) * n);
@@ -177,9 +176,9 @@ TEST(Filter, RawRetargetViolatesTorqueAndZmp) {
 TEST(Filter, StrideIsPeriodicAndMirrorSymmetric) {
   const filter::FilterResult& r = builtinResult();
   ASSERT_TRUE(r.passed) << r.failure;
-  const dynamics::Model& model = inputs().biped.model;
-  const std::vector<int> mirror = filter::mirrorIndex(model);
-  filter::TablePlayer player(r.table, inputs().robot.servos, model);
+  const dynamics::Model& model = inputs().robot.biped.model;
+  const std::vector<int>& mirror = inputs().robot.mirror;
+  filter::TablePlayer player(r.table, inputs().robot);
   const int nj = model.njoints();
   std::vector<double> q0(nj), qd0(nj), a(nj), qT(nj), qdT(nj), q2T(nj), qd2T(nj);
   const auto step_us = static_cast<std::uint32_t>(std::llround(filter::StepConfig().step_s * 1e6));
@@ -202,7 +201,7 @@ TEST(Filter, StrideIsPeriodicAndMirrorSymmetric) {
 TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
   filter::FilterOptions options;
   options.step.double_support_s = 0.2;
-  const filter::FilterResult r = filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+  const filter::FilterResult r = filter::runFilter(inputs().robot, inputs().raw, options);
   ASSERT_TRUE(r.passed) << r.failure;
   for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << c.name << " " << c.worst;
   ASSERT_NE(r.check.find("trailing_sole_drift"), nullptr);
@@ -216,7 +215,7 @@ TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
       EXPECT_TRUE(std::isfinite(r.check.trailing_x_m[k]));
     }
   EXPECT_EQ(double_samples, 2 * 201);  // [0, 0.2] and [1.0, 1.2] at 1 kHz
-  const filter::StrideSupport plan(r.table, inputs().robot.servos, inputs().biped);
+  const filter::StrideSupport plan(r.table, inputs().robot);
   ASSERT_TRUE(plan.planned()) << plan.why_unplanned();
   EXPECT_EQ(plan.double_support_us(), 200000u);
   EXPECT_STREQ(plan.at(100000), "double");
@@ -231,9 +230,9 @@ TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
 // more than twice that span.
 TEST(Filter, TaskSpaceReferenceKeepsTheTorsoUpright) {
   const Inputs& in = inputs();
-  const motion::Motion robot_legs = capture::solve_task_space(in.biped.model, motion::builtin_walk().sample()).to_motion();
+  const motion::Motion robot_legs = capture::solve_task_space(in.robot, motion::builtin_walk().sample()).to_motion();
   const retarget::RobotTrajectory task = retarget::retarget(retarget::human_leg_coordinates(robot_legs, in.robot), in.robot, {});
-  const filter::FilterResult r = filter::runFilter(in.biped, in.robot.servos, task, filter::FilterOptions());
+  const filter::FilterResult r = filter::runFilter(in.robot, task, filter::FilterOptions());
   ASSERT_TRUE(r.passed) << r.failure;
   // The reference stands upright at its frames, and to a tenth of a degree along the periodic spline the
   // retarget draws through them.
@@ -251,7 +250,7 @@ TEST(Filter, TaskSpaceReferenceKeepsTheTorsoUpright) {
 TEST(Filter, SameInputGivesByteIdenticalTable) {
   const filter::FilterResult& first = builtinResult();
   const filter::FilterResult second =
-      filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, filter::FilterOptions());
+      filter::runFilter(inputs().robot, inputs().raw, filter::FilterOptions());
   ASSERT_TRUE(first.passed && second.passed);
   EXPECT_EQ(first.table, second.table);
 }
@@ -262,7 +261,7 @@ TEST(Filter, InfeasibleLimitsGiveNoTableAndAReason) {
   options.step.torque_max_nm = 0.05;  // a thirtieth of the AX-12A's stall torque: it cannot even stand
   options.refinements = 0;
   options.solver.max_evaluations = 20;  // enough to show it stays infeasible, and keeps the test short
-  const filter::FilterResult r = filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+  const filter::FilterResult r = filter::runFilter(inputs().robot, inputs().raw, options);
   EXPECT_FALSE(r.passed);
   EXPECT_TRUE(r.table.empty());
   EXPECT_FALSE(r.failure.empty());
@@ -279,7 +278,7 @@ TEST(Filter, SparseCollocationFailsTheDenseCheckWithoutRefinement) {
   options.step.collocation_points = 5;  // the knots' spacing: the torque and ZMP are free in between
   options.refinements = 0;
   const gait::filter::FilterResult r =
-      gait::filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
+      gait::filter::runFilter(inputs().robot, inputs().raw, options);
   ASSERT_TRUE(r.solution.feasible) << r.failure;  // feasible at its collocation points...
   EXPECT_FALSE(r.passed);                          // ...but not as played
   EXPECT_TRUE(r.table.empty());

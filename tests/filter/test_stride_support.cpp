@@ -26,7 +26,6 @@ constexpr int kSpans = 4;  // keys per step, as the filter's B-spline knot spans
 constexpr double kKneeBendRad = 0.3;
 
 struct Inputs {
-  gait::dynamics::Biped biped = gait::dynamics::loadBioloid(GAIT_BIOLOID_URDF);
   gait::robot::Robot robot = gait::robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
 };
 const Inputs& inputs() {
@@ -82,7 +81,7 @@ std::vector<std::uint8_t> stride(const StrideShape& shape) {
 }
 
 StrideSupport support_of(const std::vector<std::uint8_t>& image) {
-  return StrideSupport(image, inputs().robot.servos, inputs().biped);
+  return StrideSupport(image, inputs().robot);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 # Tests of the gaitc command line, run as a separate process the way a user runs it: exit codes, the
 # one-line errors, no partial output files, --help everywhere, the built-in demo and its determinism.
-add_executable(test_gaitc test_gaitc_cli.cpp)
+add_executable(test_gaitc test_gaitc_cli.cpp test_gaitc_robot.cpp)
 target_link_libraries(test_gaitc PRIVATE gait_table gait_common GTest::gtest_main gait_host_warnings)
 add_dependencies(test_gaitc gaitc)
 target_compile_definitions(test_gaitc PRIVATE
   GAITC_PATH="$<TARGET_FILE:gaitc>"
   GAIT_REFERENCE_DIR="${GAIT_REFERENCE_DIR}"
+  GAIT_BIOLOID_URDF="${GAIT_BIOLOID_URDF}"
+  "GAIT_BIOLOID_SERVO_MAP=\"${GAIT_BIOLOID_MODEL_DIR}/servo_map.csv\""
   GAIT_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
   # The Python gaitc plots its reports with (host/gaitc/CMakeLists.txt): the report tests expect the plots
   # exactly when it can import matplotlib.

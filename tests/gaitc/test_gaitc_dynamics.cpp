@@ -23,6 +23,7 @@
 #include "gait/common/text.hpp"
 #include "gait/dynamics/center_of_mass.hpp"
 #include "gait/dynamics/contact.hpp"
+#include "gait/robot/robot.hpp"
 #include "gaitc_process.hpp"
 
 namespace {
@@ -208,7 +209,9 @@ struct State {
 
 class GaitcDynamics : public ::testing::Test {
  protected:
-  GaitcDynamics() : biped_(gd::loadBioloid(urdf_path())), dir_(scratch_dir()) {}
+  GaitcDynamics() : robot_(gait::robot::load_robot(urdf_path(), GAIT_BIOLOID_SERVO_MAP)), dir_(scratch_dir()) {
+    for (const gait::robot::ServoChannel& channel : robot_.servos.channels) joint_names_.push_back(channel.joint);
+  }
 
   const gd::Model& model() const { return biped_.model; }
   int joint(const std::string& name) const { return model().bodies[model().bodyIndex(name)].idx_v - 6; }
@@ -232,7 +235,7 @@ class GaitcDynamics : public ::testing::Test {
                             const std::string& replace_token = "") const {
     std::vector<std::string> header = {"t"};
     for (const char* prefix : {"q:", "qd:", "qdd:"})
-      for (const char* name : gd::bioloidJointNames()) header.push_back(std::string(prefix) + name);
+      for (const std::string& name : joint_names_) header.push_back(prefix + name);
     if (!extra.empty()) header.push_back(extra);
     std::string text = "# written by test_gaitc_dynamics\n";
     std::vector<std::string> kept;
@@ -290,7 +293,9 @@ class GaitcDynamics : public ::testing::Test {
     return path;
   }
 
-  gd::Biped biped_;
+  gait::robot::Robot robot_;
+  const gd::Biped& biped_ = robot_.biped;
+  std::vector<std::string> joint_names_;  // Dynamixel ID order, as gaitc prints them
   fs::path dir_;
 };
 
@@ -362,7 +367,7 @@ TEST_F(GaitcDynamics, RightSupportEqualsLibraryCalledDirectly) {
     const Json& got = doc["samples"][k];
     const std::string at = "sample " + std::to_string(k) + " ";
     expect_close(got["t_s"].num(), state.t_s, kRoundOffTol, at + "t");
-    for (const char* name : gd::bioloidJointNames())
+    for (const std::string& name : joint_names_)
       expect_close(got["torque_nm"][name].num(), want.tau_nm[joint(name)], kRoundOffTol, at + name);
     const char* const wrench_keys[] = {"fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"};
     for (int i = 0; i < 6; ++i) {
@@ -397,8 +402,8 @@ TEST_F(GaitcDynamics, TableHasOneAlignedRowPerSample) {
   const std::vector<std::string_view> header = gait::split_whitespace(lines[0]);
   for (const char* column : {"t_s", "right_fz_n", "left_mx_nm", "right_friction", "zmp_x_m", "base_qw"})
     EXPECT_NE(std::find(header.begin(), header.end(), column), header.end()) << column;
-  for (const char* name : gd::bioloidJointNames())
-    EXPECT_NE(std::find(header.begin(), header.end(), std::string("tau_nm:") + name), header.end()) << name;
+  for (const std::string& name : joint_names_)
+    EXPECT_NE(std::find(header.begin(), header.end(), "tau_nm:" + name), header.end()) << name;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     EXPECT_EQ(lines[i].size(), lines[0].size()) << "row " << i << " is not aligned with the header";
     EXPECT_EQ(gait::split_whitespace(lines[i]).size(), header.size());
@@ -416,20 +421,22 @@ TEST_F(GaitcDynamics, HelpDescribesTheCommand) {
   EXPECT_NE(top.out.find("dynamics"), std::string::npos) << top.out;
 }
 
-// Protects the URDF checks: a model without a sole link is a one-line error naming the URDF.
+// Protects the robot checks: a URDF without the sole link the servo map names for a leg is a one-line
+// error on the servo map's line that names it, naming the URDF and the link.
 TEST_F(GaitcDynamics, UrdfWithoutSoleLinkIsAnError) {
   const fs::path trajectory = write_trajectory({still(0.0)});
   const fs::path urdf = urdf_with("\"l_sole_link\"", "\"l_foot_bottom\"");
-  expect_one_line_error(dynamics(trajectory, "double", true, urdf.string()), kExitInputError, urdf.string() + ": ",
-                        "l_sole_link");
+  expect_one_line_error(dynamics(trajectory, "double", true, urdf.string()), kExitInputError,
+                        std::string(GAIT_BIOLOID_SERVO_MAP) + ": line ", "l_sole_link, which " + urdf.string());
 }
 
-// Protects the URDF checks: a model without one of the 18 expected joints is a one-line error.
+// Protects the robot checks: a URDF without a joint the servo map drives is a one-line error on the
+// servo map's line, naming the joint and the URDF.
 TEST_F(GaitcDynamics, UrdfWithoutExpectedJointIsAnError) {
   const fs::path trajectory = write_trajectory({still(0.0)});
   const fs::path urdf = urdf_with("\"r_knee_joint\"", "\"r_knee\"");
-  expect_one_line_error(dynamics(trajectory, "double", true, urdf.string()), kExitInputError, urdf.string() + ": ",
-                        "r_knee_joint");
+  expect_one_line_error(dynamics(trajectory, "double", true, urdf.string()), kExitInputError,
+                        std::string(GAIT_BIOLOID_SERVO_MAP) + ": line ", "'r_knee_joint' is not a revolute joint of " + urdf.string());
 }
 
 // Protects the number rule: a non-finite value names the file, line and column.

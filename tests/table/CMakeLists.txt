@@ -7,7 +7,7 @@ else()
   set(test_model_dir "${PROJECT_SOURCE_DIR}/models/bioloid_typea")
 endif()
 
-add_executable(test_table test_robot_model.cpp test_servo_map.cpp test_table_compile.cpp test_table_read.cpp test_export.cpp)
+add_executable(test_table test_robot_model.cpp test_robot.cpp test_servo_map.cpp test_table_compile.cpp test_table_read.cpp test_export.cpp)
 target_link_libraries(test_table PRIVATE gait_table gait_retarget gait_motion gait_robot gait_common gait_shared
                                          GTest::gtest_main gait_host_warnings)
 target_compile_definitions(test_table PRIVATE

@@ -72,21 +72,24 @@ TEST(ServoMap, ConvertsRadiansToServoUnitsAndBack) {
 
 // Every way a servo map can be wrong is refused with its line and reason.
 TEST(ServoMap, RefusesMalformedMaps) {
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,7,-1,0")),
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,7,-1,0,right_leg,r_sole_link")),
             "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) + ": Dynamixel ID 7 is already used (line " +
                 std::to_string(row_line("r_hip_twist_joint")) + ")");
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,19,-1,0")),
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,19,-1,0,right_leg,r_sole_link")),
             "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) + ": dxl_id '19' is not an integer in 1..18");
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,13,2,0")),
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,13,2,0,right_leg,r_sole_link")),
             "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) + ": direction must be 1 or -1, found '2'");
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_kneee_joint,13,-1,0")),
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_kneee_joint,13,-1,0,right_leg,r_sole_link")),
             "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) +
                 ": joint 'r_kneee_joint' is not a revolute joint of " + test_support::model_file("bioloid_typea.urdf"));
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "l_knee_joint,13,-1,0")),
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "l_knee_joint,13,-1,0,left_leg,l_sole_link")),
             "servo_map.csv: line " + std::to_string(row_line("l_knee_joint")) + ": joint l_knee_joint already has a servo (line " +
                 std::to_string(row_line("r_knee_joint")) + ")");
-  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,13,-1")),
-            "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) + ": expected 4 fields, found 3");
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,13,-1,0,right_leg")),
+            "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) + ": expected 6 fields, found 5");
+  EXPECT_EQ(parse_error(with_row("r_knee_joint", "r_knee_joint,13,-1,0,right_foot,r_sole_link")),
+            "servo_map.csv: line " + std::to_string(row_line("r_knee_joint")) +
+                ": limb 'right_foot' is not right_leg, left_leg, right_arm, left_arm or empty");
   EXPECT_EQ(parse_error(with_row("r_knee_joint", "")), "servo_map.csv: no servo with Dynamixel ID 13 (IDs 1..18 must each appear once)");
-  EXPECT_EQ(parse_error("joint,id\n"), "servo_map.csv: line 1: expected the header 'urdf_joint,dxl_id,direction,zero_offset_units', found 2 columns");
+  EXPECT_EQ(parse_error("joint,id\n"), "servo_map.csv: line 1: expected the header 'urdf_joint,dxl_id,direction,zero_offset_units,limb,tip_link', found 2 columns");
 }

@@ -23,17 +23,26 @@ struct LimbChain {
 
 std::string limb_text(Limb limb) { return std::string(limb_name(limb)); }
 
+// The channels of a limb, in body order: parents come before children in the multibody, so for a chain
+// this is the chain's order.
+std::vector<const ServoChannel*> limb_channels(const Robot& robot, Limb limb) {
+  const dynamics::Model& multibody = robot.biped.model;
+  std::vector<const ServoChannel*> channels;
+  for (const ServoChannel& channel : robot.servos.channels)
+    if (channel.limb == limb) channels.push_back(&channel);
+  std::sort(channels.begin(), channels.end(), [&](const ServoChannel* a, const ServoChannel* b) {
+    return multibody.bodyIndex(a->joint) < multibody.bodyIndex(b->joint);
+  });
+  return channels;
+}
+
+// Checks that a limb's channels form one chain of the URDF from the root outwards, ending at its tip link.
 LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_source) {
   const dynamics::Model& multibody = robot.biped.model;
   const std::string& source = robot.servos.source;
   LimbChain chain;
-  for (const ServoChannel& channel : robot.servos.channels)
-    if (channel.limb == limb) chain.channels.push_back(&channel);
+  chain.channels = limb_channels(robot, limb);
   if (chain.channels.empty()) return chain;
-  // Parents come before children in the multibody, so body order is chain order.
-  std::sort(chain.channels.begin(), chain.channels.end(), [&](const ServoChannel* a, const ServoChannel* b) {
-    return multibody.bodyIndex(a->joint) < multibody.bodyIndex(b->joint);
-  });
   int parent_body = 0;  // the floating base: the root link
   for (const ServoChannel* channel : chain.channels) {
     const int body = multibody.bodyIndex(channel->joint);
@@ -67,10 +76,6 @@ LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_sour
 }
 
 Leg leg_of(const LimbChain& chain, Limb limb, const Robot& robot) {
-  if (chain.channels.size() != kLegJointCount)
-    throw InputError(robot.servos.source, "the robot needs two legs of " + std::to_string(kLegJointCount) +
-                                              " joints (hip yaw, roll, pitch, knee, ankle pitch, roll); " +
-                                              limb_text(limb) + " has " + std::to_string(chain.channels.size()));
   if (chain.tip_frame < 0)
     throw InputError::at_line(robot.servos.source, chain.channels.back()->line,
                               limb_text(limb) + " names no tip_link: a leg's tip link is its sole frame");
@@ -117,14 +122,21 @@ Robot load_robot(const std::string& urdf_path, const std::string& servo_map_path
 
   robot.mirror.resize(static_cast<std::size_t>(robot.actuated_count()));
   for (int m = 0; m < robot.actuated_count(); ++m) robot.mirror[static_cast<std::size_t>(m)] = m;
+  // The counts first: a limb short of a joint is reported as that, not as the chain it breaks.
+  for (const auto& [right, left] : kMirrorLimbs) {
+    const std::size_t right_count = limb_channels(robot, right).size(), left_count = limb_channels(robot, left).size();
+    if (right_count != left_count)
+      throw InputError(servo_map_path, limb_text(right) + " has " + std::to_string(right_count) + " joints and " +
+                                           limb_text(left) + " " + std::to_string(left_count) +
+                                           ": a left limb mirrors its right one joint for joint");
+    if (right == Limb::kRightLeg && right_count != kLegJointCount)
+      throw InputError(servo_map_path, "the robot needs two legs of " + std::to_string(kLegJointCount) +
+                                           " joints (hip yaw, roll, pitch, knee, ankle pitch, roll); " +
+                                           limb_text(right) + " has " + std::to_string(right_count));
+  }
   for (const auto& [right, left] : kMirrorLimbs) {
     const LimbChain right_chain = limb_chain(robot, right, urdf_path);
     const LimbChain left_chain = limb_chain(robot, left, urdf_path);
-    if (right_chain.coordinates.size() != left_chain.coordinates.size())
-      throw InputError(servo_map_path, limb_text(right) + " has " + std::to_string(right_chain.coordinates.size()) +
-                                           " joints and " + limb_text(left) + " " +
-                                           std::to_string(left_chain.coordinates.size()) +
-                                           ": a left limb mirrors its right one joint for joint");
     for (std::size_t k = 0; k < right_chain.coordinates.size(); ++k) {
       robot.mirror[static_cast<std::size_t>(right_chain.coordinates[k])] = left_chain.coordinates[k];
       robot.mirror[static_cast<std::size_t>(left_chain.coordinates[k])] = right_chain.coordinates[k];
