@@ -32,7 +32,7 @@ constexpr std::size_t kJointsPerLeg = 6;
 // The robot's own hip, knee, ankle and toe points at leg angles q (same for both legs, mirrored twist and
 // roll) as a one-frame MarkerSet named like the CMU skeleton: markers the robot can reach exactly.
 MarkerSet robot_markers(const std::vector<std::array<double, kJointsPerLeg>>& frames_q, double toe_ahead_m) {
-  const dynamics::Model& model = robot();
+  const dynamics::Model& model = robot().biped.model;
   dynamics::Data data(model);
   MarkerSet markers;
   markers.source = "robot-fk";
@@ -123,7 +123,8 @@ TEST(MarkerIk, JointLimitsHoldAndShowAsResidual) {
 
 void expect_within_limits(const MarkerIkResult& result) {
   for (std::size_t j = 0; j < result.joint_names.size(); ++j) {
-    const auto& body = robot().bodies[static_cast<std::size_t>(robot().bodyIndex(result.joint_names[j]))];
+    const dynamics::Model& model = robot().biped.model;
+    const auto& body = model.bodies[static_cast<std::size_t>(model.bodyIndex(result.joint_names[j]))];
     for (const std::vector<double>& q : result.q_rad) {
       ASSERT_GE(q[j], body.lower_rad) << result.joint_names[j];
       ASSERT_LE(q[j], body.upper_rad) << result.joint_names[j];

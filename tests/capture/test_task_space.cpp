@@ -50,7 +50,7 @@ motion::Motion planar_stride(double a_rad, double b_rad, double c_rad) {
 // The robot's sole `side` (0 right, 1 left) at frame k of `solved`, by forward kinematics with the base at
 // the identity (torso upright).
 Eigen::Matrix3d robot_sole(const MarkerIkResult& solved, std::size_t k, int side) {
-  const dynamics::Model& model = bioloid();
+  const dynamics::Model& model = bioloid().biped.model;
   Eigen::VectorXd q = dynamics::neutralConfiguration(model);
   for (std::size_t j = 0; j < solved.joint_names.size(); ++j) q[model.bodies[model.bodyIndex(solved.joint_names[j])].idx_q] = solved.q_rad[k][j];
   dynamics::Data data(model);

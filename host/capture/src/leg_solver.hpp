@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "gait/capture/marker_ik.hpp"
+#include "gait/capture/ik_result.hpp"
 #include "gait/common/error.hpp"
 #include "gait/dynamics/kinematics.hpp"
 #include "gait/robot/robot.hpp"
@@ -27,7 +27,7 @@ constexpr const char* kSideNames[kSides] = {"right", "left"};
 constexpr double kInitialDamping = 1e-9;
 constexpr double kDampingGrowth = 10.0;
 constexpr double kMaxDamping = 1e3;
-// The leg joints that MarkerIkOptions::twist_roll_weight_m2_per_rad2 pulls towards 0: hip twist (first of
+// The leg joints that LegSolverOptions::twist_roll_weight_m2_per_rad2 pulls towards 0: hip twist (first of
 // the six) and ankle roll (last).
 constexpr std::array<bool, kLegJoints> kTwistOrRoll = {true, false, false, false, false, true};
 
@@ -79,8 +79,7 @@ inline std::array<RobotLeg, kSides> robot_legs(const robot::Robot& robot) {
 // Solves one leg at one frame. The robot's base stays at the identity, so world = robot pelvis frame.
 class LegSolver {
  public:
-  // `options` supplies the weights and stopping rule; its marker-specific fields are not used here.
-  LegSolver(const dynamics::Model& robot, const RobotLeg& leg, const MarkerIkOptions& options)
+  LegSolver(const dynamics::Model& robot, const RobotLeg& leg, const LegSolverOptions& options)
       : robot_(robot), data_(robot), leg_(leg), options_(options), jacobian_(6, robot.nv) {}
 
   // The target points' positions at q (whole configuration, only this leg's joints set).
@@ -152,7 +151,7 @@ class LegSolver {
   const dynamics::Model& robot_;
   dynamics::Data data_;
   const RobotLeg& leg_;
-  const MarkerIkOptions& options_;
+  const LegSolverOptions& options_;
   Eigen::MatrixXd jacobian_;
   ResidualVector last_residual_ = ResidualVector::Zero();
 };

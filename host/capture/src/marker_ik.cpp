@@ -53,19 +53,6 @@ const std::vector<IkMarkerMap>& known_ik_maps() {
 
 const IkMarkerMap* find_ik_map(const MarkerSet& markers) { return first_complete(known_ik_maps(), markers); }
 
-motion::Motion MarkerIkResult::to_motion() const {
-  motion::Motion m;
-  m.source = source;
-  m.time_s = time_s;
-  m.period_s = period_s;
-  m.column_names = joint_names;
-  m.column_units.assign(joint_names.size(), motion::CoordinateUnit::kRadian);
-  m.columns.assign(joint_names.size(), std::vector<double>(time_s.size()));
-  for (std::size_t k = 0; k < time_s.size(); ++k)
-    for (std::size_t j = 0; j < joint_names.size(); ++j) m.columns[j][k] = q_rad[k][j];
-  return m;
-}
-
 MarkerIkResult solve_marker_ik(const robot::Robot& robot, const MarkerSet& markers, const IkMarkerMap& map,
                                const Point3_m& up_lab, const MarkerIkOptions& options) {
   const dynamics::Model& multibody = robot.biped.model;

@@ -122,7 +122,7 @@ MarkerIkResult solve_task_space(const robot::Robot& robot, const motion::Motion&
   result.robot_segment_m = {thigh_m[0].norm(), shank_m[0].norm(), 0.0};
   IkResultRecorder recorder(result, robot, kTargetNames);
   // Determined (six joints, six coordinates): no pull towards the neutral pose, a tiny warm-start term.
-  MarkerIkOptions solver_options;
+  LegSolverOptions solver_options;
   solver_options.twist_roll_weight_m2_per_rad2 = 0.0;
   solver_options.warm_start_weight_m2_per_rad2 = kWarmStartWeight_m2_per_rad2;
   std::array<LegSolver, kSides> solvers{LegSolver(multibody, legs[0], solver_options), LegSolver(multibody, legs[1], solver_options)};
