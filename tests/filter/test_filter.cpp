@@ -153,7 +153,7 @@ TEST(Filter, BuiltinWalkPassesTheDenseCheck) {
   const filter::FilterResult& r = builtinResult();
   ASSERT_TRUE(r.passed) << r.failure;
   EXPECT_FALSE(r.table.empty());
-  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << c.name << " " << c.worst;
+  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << filter::checkKindName(c.kind) << " " << c.worst;
   for (double ratio : r.check.max_torque_ratio) EXPECT_LE(ratio, 1.0);
   EXPECT_GE(r.check.min_zmp_margin_m, filter::StepConfig().zmp_margin_m);
   EXPECT_LE(r.check.max_friction_ratio, filter::StepConfig().mu);
@@ -163,8 +163,8 @@ TEST(Filter, BuiltinWalkPassesTheDenseCheck) {
 // puts its ZMP outside the stance sole.
 TEST(Filter, RawRetargetViolatesTorqueAndZmp) {
   const filter::FilterResult& r = builtinResult();
-  const filter::ConstraintCheck* torque = r.raw_check.find("torque");
-  const filter::ConstraintCheck* zmp = r.raw_check.find("zmp_margin");
+  const filter::ConstraintCheck* torque = r.raw_check.find(filter::CheckKind::kTorque);
+  const filter::ConstraintCheck* zmp = r.raw_check.find(filter::CheckKind::kZmpMargin);
   ASSERT_NE(torque, nullptr);
   ASSERT_NE(zmp, nullptr);
   EXPECT_FALSE(torque->passed()) << torque->worst;
@@ -204,9 +204,9 @@ TEST(Filter, DoubleSupportPhasesPassTheDenseCheck) {
   options.step.double_support_s = 0.2;
   const filter::FilterResult r = filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, options);
   ASSERT_TRUE(r.passed) << r.failure;
-  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << c.name << " " << c.worst;
-  ASSERT_NE(r.check.find("trailing_sole_drift"), nullptr);
-  EXPECT_LE(r.check.find("trailing_sole_drift")->worst, filter::kTrailingSoleDriftM);
+  for (const filter::ConstraintCheck& c : r.check.checks) EXPECT_TRUE(c.passed()) << filter::checkKindName(c.kind) << " " << c.worst;
+  ASSERT_NE(r.check.find(filter::CheckKind::kTrailingSoleDrift), nullptr);
+  EXPECT_LE(r.check.find(filter::CheckKind::kTrailingSoleDrift)->worst, filter::kTrailingSoleDriftM);
   EXPECT_GE(r.check.min_zmp_margin_m, options.step.zmp_margin_m);
   // Double-support samples exist in both steps and carry the trailing sole's place.
   int double_samples = 0;
@@ -254,6 +254,137 @@ TEST(Filter, SameInputGivesByteIdenticalTable) {
       filter::runFilter(inputs().biped, inputs().robot.servos, inputs().raw, filter::FilterOptions());
   ASSERT_TRUE(first.passed && second.passed);
   EXPECT_EQ(first.table, second.table);
+}
+
+// The names of the dense check's kinds are the names report.json, tools/plot_filter_report.py and the
+// filter's failure message show; renaming one breaks every reader of an existing report, so they are
+// pinned here, and each is a distinct name.
+TEST(DenseCheck, KindNamesAreTheReportNames) {
+  const std::vector<std::string> names = {
+      "torque", "normal_force", "friction_ratio", "zmp_margin", "joint_position_beyond_limit",
+      "joint_speed_over_limit", "swing_sole_height", "swing_clearance_mid_step", "foot_gap",
+      "swing_sole_off_ground_at_step_ends", "swing_sole_tilt_at_step_ends", "trailing_sole_drift",
+      "trailing_sole_turn"};
+  ASSERT_EQ(names.size(), filter::kCheckKindCount);
+  for (std::size_t k = 0; k < filter::kCheckKindCount; ++k)
+    EXPECT_EQ(filter::checkKindName(static_cast<filter::CheckKind>(k)), names[k]) << k;
+}
+
+// The dense check of a reference with double support: every kind, once, in the enum's order.
+filter::DenseCheck denseCheckOfTheReference(const filter::StepConfig& config) {
+  const Inputs& in = inputs();
+  const filter::RetargetReference reference(in.raw, in.biped.model, config.step_s);
+  const filter::StateFn state = [&](double t, double* q, double* qd, double* qdd) {
+    reference.state(t, q, qd, qdd);
+    return filter::strideSupport(t, config.step_s, config.double_support_s);
+  };
+  const double weight_n = in.biped.model.totalMass() * filter::kGravityM_s2;
+  return filter::denseCheck(in.biped, filter::CheckLimits::fromConfig(config, weight_n), config.step_s,
+                            config.double_support_s, state, state);
+}
+
+// The report's checks carry the kinds' names, in the order of the check, and find() looks a check up by
+// its kind; the report's layout (one inline object per check, six significant digits) is pinned by the
+// first check's whole line.
+TEST(DenseCheck, ReportNamesEachCheckByItsKind) {
+  filter::FilterOptions options;
+  options.step.double_support_s = 0.2;
+  filter::FilterResult result;
+  result.raw_check = denseCheckOfTheReference(options.step);
+  result.check = result.raw_check;
+  const std::vector<filter::ConstraintCheck>& checks = result.check.checks;
+  ASSERT_EQ(checks.size(), filter::kCheckKindCount);
+  for (std::size_t k = 0; k < checks.size(); ++k) {
+    const auto kind = static_cast<filter::CheckKind>(k);
+    EXPECT_EQ(checks[k].kind, kind) << k;
+    EXPECT_EQ(result.check.find(kind), &checks[k]) << k;
+  }
+  const std::string json = filter::reportJson(result, options);
+  std::size_t at = 0;
+  for (const filter::ConstraintCheck& c : checks) {
+    at = json.find(std::string("{\"name\": \"") + filter::checkKindName(c.kind) + "\", ", at);
+    ASSERT_NE(at, std::string::npos) << filter::checkKindName(c.kind) << " in order\n" << json;
+  }
+  const filter::ConstraintCheck& torque = checks.front();
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "\n      {\"name\": \"torque\", \"unit\": \"N·m\", \"bound\": \"max\", \"limit\": %.6g, "
+                "\"worst\": %.6g, \"time_s\": %.6g, \"joint\": \"%s\", \"passed\": %s}",
+                torque.limit, torque.worst, torque.time_s, torque.joint.c_str(), torque.passed() ? "true" : "false");
+  EXPECT_NE(json.find(line), std::string::npos) << line << "\n" << json;
+  // No table: its CRC is null, and the report ends its last object and line.
+  EXPECT_NE(json.find("\n  \"table_crc32\": null,\n"), std::string::npos) << json;
+  EXPECT_EQ(json.rfind("\n  }\n}\n"), json.size() - 7) << json;
+  // Without double support the two trailing-sole kinds are not checked.
+  EXPECT_EQ(denseCheckOfTheReference(filter::StepConfig()).find(filter::CheckKind::kTrailingSoleDrift), nullptr);
+}
+
+// The margin the refinement tightens for a failed check of each kind: its value in a StepConfig, and +1
+// if tightening raises it, -1 if it lowers it (μ). Kinds without one give nullptr: the switch names every
+// kind, so a new kind cannot be added without saying which margin, if any, tightens it.
+std::pair<double filter::StepConfig::*, int> tightenedMargin(filter::CheckKind kind) {
+  using C = filter::StepConfig;
+  switch (kind) {
+    case filter::CheckKind::kTorque: return {&C::torque_margin, +1};
+    case filter::CheckKind::kNormalForce: return {&C::min_normal_force_fraction, +1};
+    case filter::CheckKind::kFrictionRatio: return {&C::mu, -1};
+    case filter::CheckKind::kZmpMargin: return {&C::zmp_margin_m, +1};
+    case filter::CheckKind::kSwingSoleHeight: return {&C::swing_height_margin_m, +1};
+    case filter::CheckKind::kSwingClearanceMidStep: return {&C::swing_clearance_m, +1};
+    case filter::CheckKind::kFootGap: return {&C::foot_gap_m, +1};
+    case filter::CheckKind::kJointPosition:
+    case filter::CheckKind::kJointSpeed:
+    case filter::CheckKind::kSwingSoleOffGroundAtStepEnds:
+    case filter::CheckKind::kSwingSoleTiltAtStepEnds:
+    case filter::CheckKind::kTrailingSoleDrift:
+    case filter::CheckKind::kTrailingSoleTurn: return {nullptr, 0};
+  }
+  return {nullptr, 0};
+}
+
+// Protects the refinement: a failed check of each kind moves its own margin, by at least the excess it
+// failed by, and no other; a passed check moves nothing. (When tightening matched names as strings, a
+// renamed check silently stopped tightening.)
+TEST(Filter, TighteningReactsToEachFailedCheckKind) {
+  const std::vector<double filter::StepConfig::*> margins = {
+      &filter::StepConfig::torque_margin,         &filter::StepConfig::min_normal_force_fraction,
+      &filter::StepConfig::mu,                    &filter::StepConfig::zmp_margin_m,
+      &filter::StepConfig::swing_height_margin_m, &filter::StepConfig::swing_clearance_m,
+      &filter::StepConfig::foot_gap_m,            &filter::StepConfig::position_margin_rad};
+  const double weight_n = 20.0, excess = 0.003;
+  const filter::StepConfig before;
+  for (std::size_t k = 0; k < filter::kCheckKindCount; ++k) {
+    const auto kind = static_cast<filter::CheckKind>(k);
+    filter::ConstraintCheck failed;
+    failed.kind = kind;
+    failed.upper = true;
+    failed.limit = 1.5;
+    failed.worst = failed.limit + excess;
+    filter::DenseCheck check;
+    check.checks = {failed};
+    filter::StepConfig after = before;
+    filter::tighten(after, check, weight_n);
+    const auto [moved, direction] = tightenedMargin(kind);
+    for (double filter::StepConfig::*margin : margins) {
+      if (margin != moved) {
+        EXPECT_EQ(after.*margin, before.*margin) << filter::checkKindName(kind);
+        continue;
+      }
+      const double change = direction * (after.*margin - before.*margin);
+      // Torque and normal force grow by the excess relative to their limit and the weight.
+      const double least = kind == filter::CheckKind::kTorque        ? excess / failed.limit
+                           : kind == filter::CheckKind::kNormalForce ? excess / weight_n
+                                                                     : excess;
+      EXPECT_GT(change, least) << filter::checkKindName(kind);
+    }
+    EXPECT_EQ(after.collocation_points, before.collocation_points);
+
+    check.checks.front().worst = failed.limit - excess;  // now within its limit
+    filter::StepConfig unchanged = before;
+    filter::tighten(unchanged, check, weight_n);
+    for (double filter::StepConfig::*margin : margins)
+      EXPECT_EQ(unchanged.*margin, before.*margin) << filter::checkKindName(kind) << " passed";
+  }
 }
 
 // Protects the failure path: an impossible torque limit gives no table and names the failing constraint.

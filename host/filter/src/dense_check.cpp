@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -11,6 +12,38 @@ namespace gait::filter {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// What each kind of check reports: its name, the unit of its values, and whether its limit is a
+// maximum (value <= limit) or a minimum.
+struct KindSpec {
+  CheckKind kind;
+  const char* name;
+  const char* unit;
+  bool upper;
+};
+constexpr KindSpec kKindSpecs[] = {
+    {CheckKind::kTorque, "torque", "N·m", true},
+    {CheckKind::kNormalForce, "normal_force", "N", false},
+    {CheckKind::kFrictionRatio, "friction_ratio", "", true},
+    {CheckKind::kZmpMargin, "zmp_margin", "m", false},
+    {CheckKind::kJointPosition, "joint_position_beyond_limit", "rad", true},
+    {CheckKind::kJointSpeed, "joint_speed_over_limit", "rad/s", true},
+    {CheckKind::kSwingSoleHeight, "swing_sole_height", "m", false},
+    {CheckKind::kSwingClearanceMidStep, "swing_clearance_mid_step", "m", false},
+    {CheckKind::kFootGap, "foot_gap", "m", false},
+    {CheckKind::kSwingSoleOffGroundAtStepEnds, "swing_sole_off_ground_at_step_ends", "m", true},
+    {CheckKind::kSwingSoleTiltAtStepEnds, "swing_sole_tilt_at_step_ends", "rad", true},
+    {CheckKind::kTrailingSoleDrift, "trailing_sole_drift", "m", true},
+    {CheckKind::kTrailingSoleTurn, "trailing_sole_turn", "rad", true},
+};
+constexpr bool specsInKindOrder() {
+  for (std::size_t k = 0; k < std::size(kKindSpecs); ++k)
+    if (static_cast<std::size_t>(kKindSpecs[k].kind) != k) return false;
+  return std::size(kKindSpecs) == kCheckKindCount;
+}
+static_assert(specsInKindOrder(), "kKindSpecs lists every CheckKind once, in the enum's order");
+
+const KindSpec& spec(CheckKind kind) { return kKindSpecs[static_cast<std::size_t>(kind)]; }
 
 // Tracks the worst sample of one constraint.
 struct Tracker {
@@ -28,11 +61,11 @@ struct Tracker {
   }
 };
 
-Tracker tracker(const char* name, const char* unit, bool upper, double limit) {
+Tracker tracker(CheckKind kind, double limit) {
   Tracker t;
-  t.check.name = name;
-  t.check.unit = unit;
-  t.check.upper = upper;
+  t.check.kind = kind;
+  t.check.unit = spec(kind).unit;
+  t.check.upper = spec(kind).upper;
   t.check.limit = limit;
   return t;
 }
@@ -79,13 +112,15 @@ CheckLimits CheckLimits::fromConfig(const StepConfig& config, double weight_n) {
   return limits;
 }
 
+const char* checkKindName(CheckKind kind) { return spec(kind).name; }
+
 bool DenseCheck::passed() const {
   return std::all_of(checks.begin(), checks.end(), [](const ConstraintCheck& c) { return c.passed(); });
 }
 
-const ConstraintCheck* DenseCheck::find(const std::string& name) const {
+const ConstraintCheck* DenseCheck::find(CheckKind kind) const {
   for (const ConstraintCheck& c : checks)
-    if (c.name == name) return &c;
+    if (c.kind == kind) return &c;
   return nullptr;
 }
 
@@ -94,7 +129,7 @@ std::string DenseCheck::failureText() const {
   text.precision(4);
   for (const ConstraintCheck& c : checks) {
     if (c.passed()) continue;
-    text << c.name << (c.joint.empty() ? "" : " (" + c.joint + ")") << ": " << c.worst << " " << c.unit << " at t = "
+    text << checkKindName(c.kind) << (c.joint.empty() ? "" : " (" + c.joint + ")") << ": " << c.worst << " " << c.unit << " at t = "
          << c.time_s << " s, limit " << (c.upper ? "<= " : ">= ") << c.limit << " " << c.unit << ", beyond it by "
          << c.excess() << " " << c.unit << "\n";
   }
@@ -111,19 +146,19 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   Eigen::VectorXd q(nj), qd(nj), qdd(nj), q_ref(nj), qd_ref(nj), qdd_ref(nj);
   const double half_l = 0.5 * limits.sole_length_m, half_w = 0.5 * limits.sole_width_m;
 
-  Tracker torque = tracker("torque", "N·m", true, limits.torque_max_nm);
-  Tracker normal = tracker("normal_force", "N", false, limits.min_normal_force_n);
-  Tracker friction = tracker("friction_ratio", "", true, limits.mu);
-  Tracker zmp = tracker("zmp_margin", "m", false, limits.zmp_margin_m);
-  Tracker position = tracker("joint_position_beyond_limit", "rad", true, 0.0);
-  Tracker velocity = tracker("joint_speed_over_limit", "rad/s", true, 0.0);
-  Tracker height = tracker("swing_sole_height", "m", false, -limits.ground_tolerance_m);
-  Tracker clearance = tracker("swing_clearance_mid_step", "m", false, limits.swing_clearance_m - limits.ground_tolerance_m);
-  Tracker gap = tracker("foot_gap", "m", false, limits.foot_gap_m - limits.ground_tolerance_m);
-  Tracker touchdown = tracker("swing_sole_off_ground_at_step_ends", "m", true, limits.ground_tolerance_m);
-  Tracker tilt = tracker("swing_sole_tilt_at_step_ends", "rad", true, limits.ground_tilt_rad);
-  Tracker drift = tracker("trailing_sole_drift", "m", true, kTrailingSoleDriftM);
-  Tracker turn = tracker("trailing_sole_turn", "rad", true, limits.ground_tilt_rad);
+  Tracker torque = tracker(CheckKind::kTorque, limits.torque_max_nm);
+  Tracker normal = tracker(CheckKind::kNormalForce, limits.min_normal_force_n);
+  Tracker friction = tracker(CheckKind::kFrictionRatio, limits.mu);
+  Tracker zmp = tracker(CheckKind::kZmpMargin, limits.zmp_margin_m);
+  Tracker position = tracker(CheckKind::kJointPosition, 0.0);
+  Tracker velocity = tracker(CheckKind::kJointSpeed, 0.0);
+  Tracker height = tracker(CheckKind::kSwingSoleHeight, -limits.ground_tolerance_m);
+  Tracker clearance = tracker(CheckKind::kSwingClearanceMidStep, limits.swing_clearance_m - limits.ground_tolerance_m);
+  Tracker gap = tracker(CheckKind::kFootGap, limits.foot_gap_m - limits.ground_tolerance_m);
+  Tracker touchdown = tracker(CheckKind::kSwingSoleOffGroundAtStepEnds, limits.ground_tolerance_m);
+  Tracker tilt = tracker(CheckKind::kSwingSoleTiltAtStepEnds, limits.ground_tilt_rad);
+  Tracker drift = tracker(CheckKind::kTrailingSoleDrift, kTrailingSoleDriftM);
+  Tracker turn = tracker(CheckKind::kTrailingSoleTurn, limits.ground_tilt_rad);
 
   DenseCheck out;
   out.joint_names.resize(nj);

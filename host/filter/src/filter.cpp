@@ -1,5 +1,6 @@
 #include "gait/filter/filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -51,22 +52,37 @@ std::vector<double> crouchStart(const StepProblem& problem) {
   return x;
 }
 
-// Tightens the optimiser's margins of the constraints the dense check found violated.
+}  // namespace
+
 void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
   for (const ConstraintCheck& c : check.checks) {
     if (c.passed()) continue;
     const double excess = c.excess();
-    if (c.name == "torque") config.torque_margin = std::min(kTorqueMarginMax, config.torque_margin + excess / c.limit + kTighteningFraction);
-    if (c.name == "zmp_margin") config.zmp_margin_m += excess + kTighteningFraction * config.sole_width_m;
-    if (c.name == "friction_ratio") config.mu = std::max(kFrictionFloorFraction * config.mu, config.mu - excess - kTighteningFraction * config.mu);
-    if (c.name == "normal_force") config.min_normal_force_fraction += excess / weight_n + kTighteningFraction;
-    if (c.name == "swing_sole_height") config.swing_height_margin_m += excess + kTighteningFraction * config.sole_width_m;
-    if (c.name == "swing_clearance_mid_step") config.swing_clearance_m += excess + kTighteningFraction * config.sole_width_m;
-    if (c.name == "foot_gap") config.foot_gap_m += excess + kTighteningFraction * config.sole_width_m;
+    const double length_step_m = excess + kTighteningFraction * config.sole_width_m;
+    switch (c.kind) {
+      case CheckKind::kTorque:
+        config.torque_margin = std::min(kTorqueMarginMax, config.torque_margin + excess / c.limit + kTighteningFraction);
+        break;
+      case CheckKind::kZmpMargin: config.zmp_margin_m += length_step_m; break;
+      case CheckKind::kFrictionRatio:
+        config.mu = std::max(kFrictionFloorFraction * config.mu, config.mu - excess - kTighteningFraction * config.mu);
+        break;
+      case CheckKind::kNormalForce: config.min_normal_force_fraction += excess / weight_n + kTighteningFraction; break;
+      case CheckKind::kSwingSoleHeight: config.swing_height_margin_m += length_step_m; break;
+      case CheckKind::kSwingClearanceMidStep: config.swing_clearance_m += length_step_m; break;
+      case CheckKind::kFootGap: config.foot_gap_m += length_step_m; break;
+      // No margin to tighten: the joint limits hold on the control points (and so, by the convex hull,
+      // on the whole spline), the step ends and the trailing sole are equalities; only the next round's
+      // denser collocation acts on these.
+      case CheckKind::kJointPosition:
+      case CheckKind::kJointSpeed:
+      case CheckKind::kSwingSoleOffGroundAtStepEnds:
+      case CheckKind::kSwingSoleTiltAtStepEnds:
+      case CheckKind::kTrailingSoleDrift:
+      case CheckKind::kTrailingSoleTurn: break;
+    }
   }
 }
-
-}  // namespace
 
 FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& servos,
                        const retarget::RobotTrajectory& raw, const FilterOptions& options, const LogFn& log) {
@@ -211,7 +227,7 @@ void gaitSummary(std::ostringstream& o, const DenseCheck& check, const char* ind
   o << in << "\"checks\": [";
   for (std::size_t k = 0; k < check.checks.size(); ++k) {
     const ConstraintCheck& c = check.checks[k];
-    o << (k ? "," : "") << "\n" << in << "  {\"name\": " << quotedJson(c.name) << ", \"unit\": " << quotedJson(c.unit)
+    o << (k ? "," : "") << "\n" << in << "  {\"name\": " << quotedJson(checkKindName(c.kind)) << ", \"unit\": " << quotedJson(c.unit)
       << ", \"bound\": " << quotedJson(c.upper ? "max" : "min") << ", \"limit\": " << number(c.limit)
       << ", \"worst\": " << number(c.worst) << ", \"time_s\": " << number(c.time_s)
       << ", \"joint\": " << quotedJson(c.joint) << ", \"passed\": " << (c.passed() ? "true" : "false") << "}";

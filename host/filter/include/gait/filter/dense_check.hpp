@@ -6,6 +6,7 @@
 /// whether a table may be written. The limits checked are the physical ones (Γ_max without the
 /// optimiser's headroom, the sole shrunk by the requested ZMP margin, μ, F_min).
 
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -43,10 +44,35 @@ struct CheckLimits {
 /// The joint state (model order) at stride time t, and which sole is the stance sole.
 using StateFn = std::function<dynamics::Support(double t_s, double* q_b, double* qd_b, double* qdd_b)>;
 
+/// The constraints the dense check evaluates, in the order of DenseCheck::checks. The last two are checked
+/// only with a double-support phase. The refinement (runFilter) tightens the optimiser's margin of each
+/// failed kind that has one, so a new kind must say there whether it has.
+enum class CheckKind {
+  kTorque,                        ///< |Γ| of every joint ≤ Γ_max (N·m)
+  kNormalForce,                   ///< both feet's normal force ≥ F_min (N)
+  kFrictionRatio,                 ///< |F_t| / F_n ≤ μ
+  kZmpMargin,                     ///< the ZMP's distance inside the support polygon ≥ the margin (m)
+  kJointPosition,                 ///< how far a joint is beyond its URDF position limit ≤ 0 (rad)
+  kJointSpeed,                    ///< how far a joint is faster than its URDF velocity limit ≤ 0 (rad/s)
+  kSwingSoleHeight,               ///< the swing sole's lowest corner in single support ≥ −tolerance (m)
+  kSwingClearanceMidStep,         ///< that corner at mid-swing ≥ the clearance − tolerance (m)
+  kFootGap,                       ///< the soles' sideways gap ≥ the gap − tolerance (m)
+  kSwingSoleOffGroundAtStepEnds,  ///< the swing sole's height at t = 0 and T ≤ tolerance (m)
+  kSwingSoleTiltAtStepEnds,       ///< its tilt there ≤ the ground tilt tolerance (rad)
+  kTrailingSoleDrift,             ///< how far the trailing sole creeps in double support ≤ kTrailingSoleDriftM (m)
+  kTrailingSoleTurn,              ///< how far it turns there ≤ the ground tilt tolerance (rad)
+};
+constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kTrailingSoleTurn) + 1;
+
+/// The name of a check everywhere it is shown: report.json ("checks"[].name, which
+/// tools/plot_filter_report.py and other consumers read), DenseCheck::failureText() and so the filter's
+/// failure message, e.g. "torque", "zmp_margin", "swing_clearance_mid_step".
+const char* checkKindName(CheckKind kind);
+
 /// The worst sample of one constraint.
 struct ConstraintCheck {
-  std::string name;   ///< e.g. "torque", "zmp_margin"
-  std::string unit;
+  CheckKind kind = CheckKind::kTorque;
+  std::string unit;   ///< of limit, worst and excess(), e.g. "N·m"; empty for a ratio
   bool upper = true;  ///< the constraint is value ≤ limit (else value ≥ limit)
   double limit = 0.0;
   double worst = 0.0; ///< the sample closest to (or furthest beyond) the limit
@@ -61,7 +87,8 @@ struct DenseCheck {
   int samples = 0;
   std::vector<ConstraintCheck> checks;
   bool passed() const;
-  const ConstraintCheck* find(const std::string& name) const;
+  /// The check of `kind`, or nullptr if it was not checked (the double-support kinds without that phase).
+  const ConstraintCheck* find(CheckKind kind) const;
   /// One line per failed constraint: which, when, by how much.
   std::string failureText() const;
 

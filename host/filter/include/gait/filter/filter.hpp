@@ -53,6 +53,13 @@ struct FilterResult {
   std::string failure;  ///< when !passed: which constraint, when, by how much
 };
 
+/// One refinement's new optimiser margins after a failed dense check: for each failed check with a margin
+/// in `config` (torque, ZMP, friction, normal force, swing sole height, mid-step clearance, foot gap),
+/// that margin moves by the check's excess plus 2 % of its scale (the torque margin at most to 90 %, μ at
+/// least to a tenth). Passed checks and kinds without a margin change nothing. `weight_n` scales the
+/// normal force's excess to the fraction StepConfig::min_normal_force_fraction holds.
+void tighten(StepConfig& config, const DenseCheck& check, double weight_n);
+
 /// One line of progress for stderr.
 using LogFn = std::function<void(const std::string&)>;
 
