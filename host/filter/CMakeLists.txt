@@ -6,4 +6,4 @@ add_library(gait_filter STATIC src/bspline.cpp src/step_problem.cpp src/solve.cp
             src/stride_support.cpp)
 target_include_directories(gait_filter PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(gait_filter PUBLIC gait_dynamics gait_retarget gait_robot Eigen3::Eigen
-                      gait_shared PRIVATE NLopt::nlopt gait_host_warnings)
+                      gait_shared PRIVATE gait_table NLopt::nlopt gait_host_warnings)

@@ -6,15 +6,15 @@
 #include <sstream>
 
 #include "gait/common/angles.hpp"
+#include "gait/common/json.hpp"
 #include "gait/filter/reference.hpp"
 #include "gait/filter/stride_table.hpp"
+#include "gait/table/table.hpp"
 
 namespace gait::filter {
 namespace {
 
 constexpr double kMicrosPerSecond = 1e6;
-/// Where a table image keeps its CRC-32, little-endian (shared/TABLE_FORMAT.md, header offset 24).
-constexpr std::size_t kTableCrcOffset = 24;
 /// Progress goes to the log every this many evaluations (and at the last).
 constexpr int kLogEvery = 5;
 /// The crouch of the fallback start (rad): hip and ankle pitch back, knee bent, as the stock RoboPlus
@@ -178,61 +178,59 @@ FilterResult runFilter(const dynamics::Biped& biped, const robot::ServoMap& serv
 
 namespace {
 
+// A number of report.json and series.csv: six significant digits, as much as a plot or a reader needs.
+constexpr int kReportDigits = 6;
+
+// A series.csv cell: "null" for a non-finite number (no ZMP without a normal force), as report.json has it.
 std::string number(double v) {
   if (!std::isfinite(v)) return "null";
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  std::snprintf(buffer, sizeof buffer, "%.*g", kReportDigits, v);
   return buffer;
 }
 
-std::string quotedJson(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
+// A per-joint summary: one inline object from joint name to value.
+void perJoint(JsonWriter& json, const char* key, const DenseCheck& check, const std::vector<double>& values) {
+  json.key(key).begin_object(JsonWriter::Layout::kInline);
+  for (std::size_t m = 0; m < values.size(); ++m) json.member(check.joint_names[m], values[m]);
+  json.end_object();
 }
 
-void perJoint(std::ostringstream& o, const char* key, const DenseCheck& check, const std::vector<double>& values,
-              double factor, const char* indent) {
-  o << indent << quotedJson(key) << ": {";
-  for (std::size_t m = 0; m < values.size(); ++m)
-    o << (m ? ", " : "") << quotedJson(check.joint_names[m]) << ": " << number(values[m] * factor);
-  o << "}";
+// A range as an inline [min, max] array, in degrees.
+void degreeRange(JsonWriter& json, const char* key, double min_rad, double max_rad) {
+  json.key(key).begin_array(JsonWriter::Layout::kInline);
+  json.value(deg_from_rad(min_rad)).value(deg_from_rad(max_rad));
+  json.end_array();
 }
 
-void gaitSummary(std::ostringstream& o, const DenseCheck& check, const char* indent) {
-  const std::string in = std::string(indent) + "  ";
-  o << "{\n";
-  perJoint(o, "rms_deviation_deg", check, check.rms_deviation_deg, 1.0, in.c_str());
-  o << ",\n";
-  perJoint(o, "max_torque_ratio", check, check.max_torque_ratio, 1.0, in.c_str());
-  o << ",\n";
+void gaitSummary(JsonWriter& json, const DenseCheck& check) {
+  json.begin_object();
+  perJoint(json, "rms_deviation_deg", check, check.rms_deviation_deg);
+  perJoint(json, "max_torque_ratio", check, check.max_torque_ratio);
   double worst_ratio = 0.0;
   for (double r : check.max_torque_ratio) worst_ratio = std::max(worst_ratio, r);
-  o << in << "\"max_torque_ratio_all\": " << number(worst_ratio) << ",\n";
-  o << in << "\"min_zmp_margin_mm\": " << number(1000.0 * check.min_zmp_margin_m) << ",\n";
-  o << in << "\"max_friction_ratio\": " << number(check.max_friction_ratio) << ",\n";
-  o << in << "\"min_normal_force_n\": " << number(check.min_normal_force_n) << ",\n";
-  o << in << "\"torso_pitch_deg\": [" << number(deg_from_rad(check.min_torso_pitch_rad)) << ", "
-    << number(deg_from_rad(check.max_torso_pitch_rad)) << "],\n";
-  o << in << "\"torso_roll_deg\": [" << number(deg_from_rad(check.min_torso_roll_rad)) << ", "
-    << number(deg_from_rad(check.max_torso_roll_rad)) << "],\n";
-  o << in << "\"dense_check_passed\": " << (check.passed() ? "true" : "false") << ",\n";
-  o << in << "\"checks\": [";
-  for (std::size_t k = 0; k < check.checks.size(); ++k) {
-    const ConstraintCheck& c = check.checks[k];
-    o << (k ? "," : "") << "\n" << in << "  {\"name\": " << quotedJson(checkKindName(c.kind)) << ", \"unit\": " << quotedJson(c.unit)
-      << ", \"bound\": " << quotedJson(c.upper ? "max" : "min") << ", \"limit\": " << number(c.limit)
-      << ", \"worst\": " << number(c.worst) << ", \"time_s\": " << number(c.time_s)
-      << ", \"joint\": " << quotedJson(c.joint) << ", \"passed\": " << (c.passed() ? "true" : "false") << "}";
+  json.member("max_torque_ratio_all", worst_ratio);
+  json.member("min_zmp_margin_mm", 1000.0 * check.min_zmp_margin_m);
+  json.member("max_friction_ratio", check.max_friction_ratio);
+  json.member("min_normal_force_n", check.min_normal_force_n);
+  degreeRange(json, "torso_pitch_deg", check.min_torso_pitch_rad, check.max_torso_pitch_rad);
+  degreeRange(json, "torso_roll_deg", check.min_torso_roll_rad, check.max_torso_roll_rad);
+  json.member("dense_check_passed", check.passed());
+  json.key("checks").begin_array();
+  for (const ConstraintCheck& c : check.checks) {
+    json.begin_object(JsonWriter::Layout::kInline);
+    json.member("name", checkKindName(c.kind));
+    json.member("unit", c.unit);
+    json.member("bound", c.upper ? "max" : "min");
+    json.member("limit", c.limit);
+    json.member("worst", c.worst);
+    json.member("time_s", c.time_s);
+    json.member("joint", c.joint);
+    json.member("passed", c.passed());
+    json.end_object();
   }
-  o << "\n" << in << "]\n" << indent << "}";
+  json.end_array();
+  json.end_object();
 }
 
 }  // namespace
@@ -280,56 +278,52 @@ std::string seriesCsv(const FilterResult& r) {
 }
 
 std::string reportJson(const FilterResult& r, const FilterOptions& options) {
-  std::ostringstream o;
-  o << "{\n";
-  o << "  \"passed\": " << (r.passed ? "true" : "false") << ",\n";
-  o << "  \"failure\": " << quotedJson(r.failure) << ",\n";
-  o << "  \"step_s\": " << number(options.step.step_s) << ",\n";
-  o << "  \"stride_s\": " << number(2.0 * options.step.step_s) << ",\n";
-  o << "  \"human_step_s\": " << number(r.human_step_s) << ",\n";
-  o << "  \"froude_step_s\": " << number(r.froude_step_s) << ",\n";
-  o << "  \"control_points_per_joint\": " << options.step.control_points << ",\n";
-  o << "  \"variables\": " << kLegJointCount * options.step.control_points << ",\n";
-  o << "  \"collocation_points\": " << r.final_config.collocation_points << ",\n";
-  o << "  \"refinements\": " << r.refinements_used << ",\n";
-  o << "  \"torque_max_nm\": " << number(options.step.torque_max_nm) << ",\n";
-  o << "  \"optimiser_torque_margin\": " << number(r.final_config.torque_margin) << ",\n";
-  o << "  \"mu\": " << number(options.step.mu) << ",\n";
-  o << "  \"zmp_margin_mm\": " << number(1000.0 * options.step.zmp_margin_m) << ",\n";
-  o << "  \"solve_time_s\": " << number(r.total_solve_time_s) << ",\n";
-  o << "  \"iterations\": " << r.total_evaluations << ",\n";
-  o << "  \"tracking_cost_rad2\": " << number(r.solution.tracking_cost) << ",\n";
-  o << "  \"solver_status\": " << quotedJson(r.solution.status) << ",\n";
-  o << "  \"max_interpolator_disagreement_units\": " << number(r.check.max_interpolator_disagreement_units) << ",\n";
-  // The table's CRC-32 (header bytes 24..27, TABLE_FORMAT.md) ties a report directory to the table it
-  // describes; a failed run wrote no table.
-  if (r.table.size() >= kTableCrcOffset + 4) {
-    std::uint32_t crc = 0;
-    for (int b = 3; b >= 0; --b) crc = crc << 8 | r.table[kTableCrcOffset + b];
+  JsonWriter json(2, kReportDigits);
+  json.begin_object();
+  json.member("passed", r.passed);
+  json.member("failure", r.failure);
+  json.member("step_s", options.step.step_s);
+  json.member("stride_s", 2.0 * options.step.step_s);
+  json.member("human_step_s", r.human_step_s);
+  json.member("froude_step_s", r.froude_step_s);
+  json.member("control_points_per_joint", options.step.control_points);
+  json.member("variables", kLegJointCount * options.step.control_points);
+  json.member("collocation_points", r.final_config.collocation_points);
+  json.member("refinements", r.refinements_used);
+  json.member("torque_max_nm", options.step.torque_max_nm);
+  json.member("optimiser_torque_margin", r.final_config.torque_margin);
+  json.member("mu", options.step.mu);
+  json.member("zmp_margin_mm", 1000.0 * options.step.zmp_margin_m);
+  json.member("solve_time_s", r.total_solve_time_s);
+  json.member("iterations", r.total_evaluations);
+  json.member("tracking_cost_rad2", r.solution.tracking_cost);
+  json.member("solver_status", r.solution.status);
+  json.member("max_interpolator_disagreement_units", r.check.max_interpolator_disagreement_units);
+  // The table's CRC-32 ties a report directory to the table it describes; a failed run wrote no table.
+  json.key("table_crc32");
+  if (r.table.empty()) {
+    json.null();
+  } else {
     char text[16];
-    std::snprintf(text, sizeof text, "0x%08x", crc);
-    o << "  \"table_crc32\": " << quotedJson(text) << ",\n";
-  } else {
-    o << "  \"table_crc32\": null,\n";
+    std::snprintf(text, sizeof text, "0x%08x", table::Table(r.table, options.table_name).crc32());
+    json.value(text);
   }
-  o << "  \"double_support_s\": " << number(options.step.double_support_s) << ",\n";
-  o << "  \"support\": "
-    << quotedJson(options.step.double_support_s > 0.0
-                      ? "double support on [0, double_support_s], right single support to step_s, double support on "
-                        "[step_s, step_s + double_support_s], left single support to stride_s"
-                      : "right single support on [0, step_s), left on [step_s, stride_s)")
-    << ",\n";
+  json.member("double_support_s", options.step.double_support_s);
+  json.member("support", options.step.double_support_s > 0.0
+                             ? "double support on [0, double_support_s], right single support to step_s, double "
+                               "support on [step_s, step_s + double_support_s], left single support to stride_s"
+                             : "right single support on [0, step_s), left on [step_s, stride_s)");
   // A run that failed in the optimiser checked no table: there is no filtered gait to summarise.
-  o << "  \"filtered\": ";
+  json.key("filtered");
   if (r.check.samples > 0) {
-    gaitSummary(o, r.check, "  ");
+    gaitSummary(json, r.check);
   } else {
-    o << "null";
+    json.null();
   }
-  o << ",\n  \"raw_retarget\": ";
-  gaitSummary(o, r.raw_check, "  ");
-  o << "\n}\n";
-  return o.str();
+  json.key("raw_retarget");
+  gaitSummary(json, r.raw_check);
+  json.end_object();
+  return json.str();
 }
 
 }  // namespace gait::filter

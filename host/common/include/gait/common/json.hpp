@@ -2,8 +2,9 @@
 /// \file
 /// A small streaming JSON writer for the command line's machine-readable output: objects, arrays, strings,
 /// numbers, booleans and null, pretty-printed. Numbers are written in the shortest form that reads back
-/// to the same double (std::to_chars), so a consumer sees exactly the values gaitc computed; a non-finite
-/// number, which JSON cannot spell, is written as null. The writer does not validate call order beyond
+/// to the same double (std::to_chars), so a consumer sees exactly the values gaitc computed, unless the
+/// writer is given a number of significant digits (a report read by people); a non-finite number, which
+/// JSON cannot spell, is written as null. The writer does not validate call order beyond
 /// what it needs to place commas: a key outside an object, or an unbalanced end, is a programming error.
 
 #include <array>
@@ -24,7 +25,10 @@ class JsonWriter {
   enum class Layout { kBlock, kInline };
 
   /// \param[in] indent_spaces spaces per nesting level of block containers.
-  explicit JsonWriter(int indent_spaces = 2) : indent_spaces_(indent_spaces) {}
+  /// \param[in] significant_digits numbers rounded to this many significant digits (printf's "%.*g");
+  ///            0: the shortest form that reads back exactly.
+  explicit JsonWriter(int indent_spaces = 2, int significant_digits = 0)
+      : indent_spaces_(indent_spaces), significant_digits_(significant_digits) {}
 
   JsonWriter& begin_object(Layout layout = Layout::kBlock) { return open('{', layout); }
   JsonWriter& end_object() { return close('}'); }
@@ -58,12 +62,18 @@ class JsonWriter {
       out_ += "null";
       return *this;
     }
-    // Shortest round-trip form; 32 characters hold any double's.
+    // 32 characters hold any double's shortest round-trip form, and "%.17g".
     std::array<char, 32> buffer{};
+    if (significant_digits_ > 0) {
+      std::snprintf(buffer.data(), buffer.size(), "%.*g", significant_digits_, number);
+      out_ += buffer.data();
+      return *this;
+    }
     const std::to_chars_result written = std::to_chars(buffer.data(), buffer.data() + buffer.size(), number);
     out_.append(buffer.data(), written.ptr);
     return *this;
   }
+  JsonWriter& value(int number) { return value(static_cast<long long>(number)); }
   JsonWriter& value(long long number) {
     separate();
     out_ += std::to_string(number);
@@ -148,6 +158,7 @@ class JsonWriter {
   }
 
   int indent_spaces_;
+  int significant_digits_;
   std::vector<Level> stack_;
   bool after_key_ = false;
   std::string out_;
