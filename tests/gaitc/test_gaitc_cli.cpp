@@ -267,6 +267,47 @@ TEST(GaitcCli, KinematicCompileIsDeterministic) {
   EXPECT_EQ(gait::read_binary_file((dir / "a.gtbl").string()), gait::read_binary_file((dir / "b.gtbl").string()));
 }
 
+// The kinematic summary says what timed the stride and laid out the keys: the option that did, in the
+// option's own spelling (the libraries report a rule, only gaitc knows its options), or the default rule.
+TEST(GaitcCli, KinematicSummaryNamesTheOptionOrRuleBehindStrideAndKeys) {
+  const fs::path dir = scratch_dir();
+  const std::string table = (dir / "walk.gtbl").string();
+  const GaitcRun defaults = gaitc({"compile", "--kinematic", "--motion", "builtin", "-o", table}, dir);
+  ASSERT_EQ(defaults.exit_code, 0) << defaults.err;
+  EXPECT_NE(defaults.out.find(" x human (default: peak joint speed at most 50% of the URDF velocity limit)\n"),
+            std::string::npos) << defaults.out;
+  EXPECT_NE(defaults.out.find(" ms apart: one per spline knot, so the table is the spline up to quantisation\n"),
+            std::string::npos) << defaults.out;
+  const GaitcRun asked =
+      gaitc({"compile", "--kinematic", "--motion", "builtin", "--stride-s", "3", "--keys", "40", "-o", table}, dir);
+  ASSERT_EQ(asked.exit_code, 0) << asked.err;
+  EXPECT_NE(asked.out.find("stride   3.000 s = "), std::string::npos) << asked.out;
+  EXPECT_NE(asked.out.find(" x human (--stride-s)\n"), std::string::npos) << asked.out;
+  EXPECT_NE(asked.out.find("table    40 keys 76.9 ms apart: --keys\n"), std::string::npos) << asked.out;
+  const GaitcRun scaled = gaitc(
+      {"compile", "--kinematic", "--motion", "builtin", "--time-scale", "2", "--key-period-ms", "100", "-o", table}, dir);
+  ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
+  EXPECT_NE(scaled.out.find(" = 2.000 x human (--time-scale)\n"), std::string::npos) << scaled.out;
+  EXPECT_NE(scaled.out.find(" ms apart: --key-period-ms\n"), std::string::npos) << scaled.out;
+}
+
+// A key layout or an export rate the table format cannot take is the user's option at fault: exit 2, one
+// line naming the option as typed, although the table library that finds it knows no options.
+TEST(GaitcCli, TableSettingErrorsNameTheOption) {
+  const fs::path dir = scratch_dir();
+  const std::string table = (dir / "walk.gtbl").string();
+  expect_one_line_error(gaitc({"compile", "--kinematic", "--motion", "builtin", "--keys", "500", "-o", table}, dir),
+                        kExitUsage,
+                        "--keys: 500 keys of 18 joints take 38064 bytes, more than a bank's 16384 (at most 214 keys)");
+  expect_one_line_error(
+      gaitc({"compile", "--kinematic", "--motion", "builtin", "--key-period-ms", "5000", "-o", table}, dir), kExitUsage,
+      "--key-period-ms: a looping table needs at least 3 keys (the last repeats the first)");
+  EXPECT_TRUE(files_in(dir).empty());
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", table}, dir).exit_code, 0);
+  expect_one_line_error(gaitc({"export", table, "--rate", "2000000"}, dir), kExitUsage,
+                        "--rate: must be a number of samples per second in (0, 1000000]");
+}
+
 // A real OpenSim recording compiles too, and the summary reports the stride found in it.
 TEST(GaitcCli, CompilesAnOpenSimRecording) {
   const fs::path dir = scratch_dir();

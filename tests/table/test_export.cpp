@@ -8,6 +8,7 @@
 #include "gait/common/error.hpp"
 #include "gait/common/text.hpp"
 #include "gait/table/export.hpp"
+#include "gait/table/setting_error.hpp"
 #include "gait/table/table.hpp"
 #include "test_support.hpp"
 
@@ -68,13 +69,21 @@ TEST(TableExport, CoversTheWholeStrideIncludingItsEnd) {
   EXPECT_GT(last_t_s * kMicrosPerSecond + table.view().tick_us, table.view().duration_us);
 }
 
-// A rate of zero, a negative or a sub-microsecond rate cannot be sampled and is an option error.
+// A rate of zero, a negative or a sub-microsecond rate cannot be sampled and is an error of the export
+// rate setting (gaitc reports it as --rate).
 TEST(TableExport, RefusesImpossibleRates) {
   const gait::robot::Robot robot = test_support::project_robot();
   const Table table(test_support::compile_builtin(robot).image, "builtin.gtbl");
   std::ostringstream csv;
-  for (double rate_hz : {0.0, -5.0, 2e6, std::nan("")})
-    EXPECT_THROW(gait::table::write_trajectory_csv(table, robot.servos, rate_hz, csv), gait::OptionError) << rate_hz;
+  for (double rate_hz : {0.0, -5.0, 2e6, std::nan("")}) {
+    try {
+      gait::table::write_trajectory_csv(table, robot.servos, rate_hz, csv);
+      ADD_FAILURE() << rate_hz << " Hz was accepted";
+    } catch (const gait::table::SettingError& error) {
+      EXPECT_EQ(error.setting(), gait::table::Setting::kExportRate) << rate_hz;
+      EXPECT_EQ(error.problem(), "must be a number of samples per second in (0, 1000000]") << rate_hz;
+    }
+  }
 }
 
 // A table that drives an ID the servo map does not have cannot be exported in radians; the servo map is named.

@@ -6,6 +6,7 @@
 #include "gait/common/error.hpp"
 #include "gait/table.h"
 #include "gait/table/compile.hpp"
+#include "gait/table/setting_error.hpp"
 #include "gait/table/table.hpp"
 #include "test_support.hpp"
 
@@ -95,28 +96,48 @@ TEST(TableCompile, IsDeterministic) {
   EXPECT_EQ(test_support::compile_builtin(robot).image, test_support::compile_builtin(robot).image);
 }
 
-// --keys and --key-period-ms choose the layout; layouts the format cannot hold are option errors.
+// The SettingError compiling the built-in walk with `options` throws (a failure if it compiles).
+gait::table::SettingError compile_error(const gait::robot::Robot& robot, const gait::table::TableOptions& options) {
+  try {
+    test_support::compile_builtin(robot, options);
+  } catch (const gait::table::SettingError& error) {
+    return error;
+  }
+  ADD_FAILURE() << "the layout was accepted";
+  return gait::table::SettingError(gait::table::Setting::kStride, "none thrown");
+}
+
+// A key count or a key period chooses the layout, and the table says which; layouts the format cannot
+// hold are errors of that setting (which gaitc reports as --keys or --key-period-ms), never of a flag.
 TEST(TableCompile, LaysOutKeysAsAsked) {
   const gait::robot::Robot robot = test_support::project_robot();
   gait::table::TableOptions forty;
   forty.keys.key_count = 40;
-  EXPECT_EQ(test_support::compile_builtin(robot, forty).key_count, 40u);
+  const CompiledTable counted = test_support::compile_builtin(robot, forty);
+  EXPECT_EQ(counted.key_count, 40u);
+  EXPECT_EQ(counted.key_rule, gait::table::KeyRule::kKeyCount);
   gait::table::TableOptions every_100ms;
   every_100ms.keys.key_period_s = 0.1;
   const CompiledTable spaced = test_support::compile_builtin(robot, every_100ms);
   EXPECT_EQ(spaced.key_count - 1, static_cast<std::size_t>(std::lround(spaced.duration_us / 1e5)));
+  EXPECT_EQ(spaced.key_rule, gait::table::KeyRule::kKeyPeriod);
+  EXPECT_EQ(test_support::compile_builtin(robot).key_rule, gait::table::KeyRule::kSplineKnots);
 
   gait::table::TableOptions too_many;
   too_many.keys.key_count = 500;
-  try {
-    test_support::compile_builtin(robot, too_many);
-    FAIL() << "500 keys do not fit a bank";
-  } catch (const gait::OptionError& error) {
-    EXPECT_STREQ(error.what(), "--keys: 500 keys of 18 joints take 38064 bytes, more than a bank's 16384 (at most 214 keys)");
-  }
+  const gait::table::SettingError many = compile_error(robot, too_many);
+  EXPECT_EQ(many.setting(), gait::table::Setting::kKeyCount);
+  EXPECT_EQ(many.problem(), "500 keys of 18 joints take 38064 bytes, more than a bank's 16384 (at most 214 keys)");
+  EXPECT_STREQ(many.what(), "key count: 500 keys of 18 joints take 38064 bytes, more than a bank's 16384 (at most 214 keys)");
   gait::table::TableOptions too_few;
   too_few.keys.key_count = 2;
-  EXPECT_THROW(test_support::compile_builtin(robot, too_few), gait::OptionError);
+  EXPECT_EQ(compile_error(robot, too_few).setting(), gait::table::Setting::kKeyCount);
+  // Five-second keys leave a looping table one segment: the period is the setting at fault.
+  gait::table::TableOptions too_sparse;
+  too_sparse.keys.key_period_s = 5.0;
+  const gait::table::SettingError sparse = compile_error(robot, too_sparse);
+  EXPECT_EQ(sparse.setting(), gait::table::Setting::kKeyPeriod);
+  EXPECT_EQ(sparse.problem(), "a looping table needs at least 3 keys (the last repeats the first)");
 }
 
 // A servo map whose zero offset pushes a joint off the 0..1023 travel is an error naming the servo map.

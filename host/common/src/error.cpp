@@ -4,16 +4,11 @@
 #include <utility>
 
 namespace gait {
-namespace {
 
-// The command line promises one line per error, and some texts come from libraries (urdfdom, strerror)
-// that may contain line breaks.
 std::string one_line(std::string text) {
   std::replace_if(text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
   return text;
 }
-
-}  // namespace
 
 InputError::InputError(std::string file, std::string problem)
     : std::runtime_error(one_line(file + ": " + problem)),
@@ -23,8 +18,5 @@ InputError::InputError(std::string file, std::string problem)
 InputError InputError::at_line(std::string file, std::size_t line, const std::string& problem) {
   return InputError(std::move(file), "line " + std::to_string(line) + ": " + problem);
 }
-
-OptionError::OptionError(const std::string& option, const std::string& problem)
-    : std::runtime_error(one_line(option + ": " + problem)) {}
 
 }  // namespace gait

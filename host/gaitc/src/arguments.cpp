@@ -11,6 +11,9 @@ namespace gaitc {
 UsageError::UsageError(const std::string& command, const std::string& problem)
     : std::runtime_error(command.empty() ? problem : command + ": " + problem), command_(command) {}
 
+OptionError::OptionError(const std::string& option, const std::string& problem)
+    : std::runtime_error(gait::one_line(option + ": " + problem)) {}
+
 Arguments::Arguments(std::string command, const std::vector<std::string>& args, const std::vector<OptionSpec>& specs)
     : command_(std::move(command)) {
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -78,7 +81,7 @@ std::optional<double> Arguments::positive_number(std::string_view name) const {
   if (!text) return std::nullopt;
   const std::optional<double> number = gait::parse_double(*text);
   if (!number || !std::isfinite(*number) || *number <= 0.0)
-    throw gait::OptionError(std::string(name), "expected a positive number, found " + gait::quoted(*text));
+    throw OptionError(std::string(name), "expected a positive number, found " + gait::quoted(*text));
   return number;
 }
 
@@ -87,7 +90,7 @@ std::optional<long long> Arguments::integer_in(std::string_view name, long long 
   if (!text) return std::nullopt;
   const std::optional<long long> number = gait::parse_integer(*text);
   if (!number || *number < low || *number > high)
-    throw gait::OptionError(std::string(name), "expected an integer in " + std::to_string(low) + ".." +
+    throw OptionError(std::string(name), "expected an integer in " + std::to_string(low) + ".." +
                                                    std::to_string(high) + ", found " + gait::quoted(*text));
   return number;
 }

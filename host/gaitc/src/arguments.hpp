@@ -1,7 +1,7 @@
 #pragma once
 // Command-line parsing for gaitc's subcommands: `--name VALUE`, `--name=VALUE`, short aliases (`-o FILE`),
 // flags, and positional arguments. Problems are UsageError (unknown or repeated option, missing value)
-// or gait::OptionError (a value that does not parse), both reported as one line with exit code 2.
+// or OptionError (a value that does not parse or cannot work), both reported as one line with exit code 2.
 
 #include <optional>
 #include <stdexcept>
@@ -19,6 +19,14 @@ class UsageError : public std::runtime_error {
 
  private:
   std::string command_;
+};
+
+/// A command-line option whose value is malformed or cannot work with the inputs: `--OPTION: PROBLEM`.
+class OptionError : public std::runtime_error {
+ public:
+  /// \param[in] option the option as typed, e.g. "--keys".
+  /// \param[in] problem what is wrong with its value; line breaks become spaces.
+  OptionError(const std::string& option, const std::string& problem);
 };
 
 struct OptionSpec {
@@ -43,7 +51,7 @@ class Arguments {
   /// UsageError if both options are given.
   void exclusive(std::string_view first, std::string_view second) const;
 
-  /// Option values as numbers; gait::OptionError if the text is not a number in range.
+  /// Option values as numbers; OptionError if the text is not a number in range.
   std::optional<double> positive_number(std::string_view name) const;
   std::optional<long long> integer_in(std::string_view name, long long low, long long high) const;
 

@@ -110,7 +110,7 @@ const std::vector<OptionSpec> kOptions = {
 // --reference: true for task, false for joint (the default).
 bool task_reference(const Arguments& arguments) {
   const std::string kind = arguments.value("--reference").value_or("joint");
-  if (kind != "joint" && kind != "task") throw gait::OptionError("--reference", "must be joint or task, found '" + kind + "'");
+  if (kind != "joint" && kind != "task") throw OptionError("--reference", "must be joint or task, found '" + kind + "'");
   return kind == "task";
 }
 
@@ -121,19 +121,19 @@ constexpr long long kCollocationMax = 401;
 gait::filter::FilterOptions filter_options(const Arguments& arguments, const gait::table::TableOptions& layout) {
   for (const char* kinematic_only : {"--stride-s", "--time-scale", "--keys", "--key-period-ms"})
     if (arguments.value(kinematic_only))
-      throw gait::OptionError(kinematic_only, "applies to the kinematic retarget only (add --kinematic); the filter "
+      throw OptionError(kinematic_only, "applies to the kinematic retarget only (add --kinematic); the filter "
                                               "times the gait with --step-s and puts a key at every B-spline knot");
   gait::filter::FilterOptions options;
   if (const auto v = arguments.positive_number("--step-s")) options.step.step_s = *v;
   if (const auto v = arguments.positive_number("--double-support-s")) {
     if (*v >= 0.5 * options.step.step_s)
-      throw gait::OptionError("--double-support-s", format("must be shorter than half the step (%.3f s), which also swings a foot", 0.5 * options.step.step_s));
+      throw OptionError("--double-support-s", format("must be shorter than half the step (%.3f s), which also swings a foot", 0.5 * options.step.step_s));
     options.step.double_support_s = *v;
   }
   if (const auto v = arguments.integer_in("--knots", gait::filter::kMinControlPoints, kKnotsMax))
     options.step.control_points = static_cast<int>(*v);
   if (const auto v = arguments.integer_in("--collocation", gait::filter::kMinCollocationPoints, kCollocationMax)) {
-    if (*v % 2 == 0) throw gait::OptionError("--collocation", "must be odd, so that mid-step is a collocation point");
+    if (*v % 2 == 0) throw OptionError("--collocation", "must be odd, so that mid-step is a collocation point");
     options.step.collocation_points = static_cast<int>(*v);
   }
   if (const auto v = arguments.positive_number("--torque-max-nm")) options.step.torque_max_nm = *v;
@@ -142,7 +142,7 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
     // The margin shrinks the sole from every edge, so it must leave some of the narrower side.
     const double half_sole_mm = 0.5 * std::min(options.step.sole_length_m, options.step.sole_width_m) * kMillimetresPerMetre;
     if (*v >= half_sole_mm)
-      throw gait::OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
+      throw OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
     options.step.zmp_margin_m = *v / kMillimetresPerMetre;
   }
   options.tick_us = layout.tick_us;
@@ -157,7 +157,7 @@ std::optional<std::filesystem::path> report_directory(const Arguments& arguments
   arguments.exclusive("--report", "--no-report");
   const std::optional<std::string> explicit_dir = arguments.value("--report");
   if (kinematic && explicit_dir)
-    throw gait::OptionError("--report", "a --kinematic compile runs no filter, so there is no filter report");
+    throw OptionError("--report", "a --kinematic compile runs no filter, so there is no filter report");
   if (kinematic || arguments.flag("--no-report")) return std::nullopt;
   const std::filesystem::path dir = explicit_dir ? std::filesystem::path(*explicit_dir) : default_report_dir(output_path);
   // A file in the report's place is found now, not after the seconds the filter takes.
@@ -249,15 +249,39 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
   }
 }
 
+// Why the kinematic stride has its duration, for the summary: the option that set it, or the default rule.
+std::string timing_rule_text(gait::retarget::TimingRule rule) {
+  switch (rule) {
+    case gait::retarget::TimingRule::kStride: return "--stride-s";
+    case gait::retarget::TimingRule::kTimeScale: return "--time-scale";
+    case gait::retarget::TimingRule::kSpeedFraction:
+      return format("default: peak joint speed at most %.0f%% of the URDF velocity limit",
+                    100.0 * gait::retarget::kDefaultSpeedFraction);
+  }
+  return "?";
+}
+
+// Why the kinematic table has its keys, for the summary: the option that set them, or the default rule.
+std::string key_rule_text(gait::table::KeyRule rule) {
+  switch (rule) {
+    case gait::table::KeyRule::kKeyCount: return "--keys";
+    case gait::table::KeyRule::kKeyPeriod: return "--key-period-ms";
+    case gait::table::KeyRule::kBankCapacity: return format("as many as a %u-byte bank holds", GT_TABLE_BYTES_MAX);
+    case gait::table::KeyRule::kLongestSegment: return "one per second, the longest segment the format allows";
+    case gait::table::KeyRule::kSplineKnots: return "one per spline knot, so the table is the spline up to quantisation";
+  }
+  return "?";
+}
+
 gait::retarget::RetargetOptions retarget_options(const Arguments& arguments) {
   arguments.exclusive("--stride-s", "--time-scale");
   gait::retarget::RetargetOptions options;
   options.stride_s = arguments.positive_number("--stride-s");
   options.time_scale = arguments.positive_number("--time-scale");
   if (options.stride_s && *options.stride_s > kStrideMaxS)
-    throw gait::OptionError("--stride-s", format("at most %.0f s", kStrideMaxS));
+    throw OptionError("--stride-s", format("at most %.0f s", kStrideMaxS));
   if (options.time_scale && *options.time_scale > kTimeScaleMax)
-    throw gait::OptionError("--time-scale", format("at most %.0f", kTimeScaleMax));
+    throw OptionError("--time-scale", format("at most %.0f", kTimeScaleMax));
   return options;
 }
 
@@ -271,7 +295,7 @@ gait::table::TableOptions table_options(const Arguments& arguments, const std::s
       arguments.integer_in("--tick-us", GT_TICK_US_MIN, GT_TICK_US_MAX).value_or(gait::table::kDefaultTickUs));
   if (const auto name = arguments.value("--name")) {
     if (name->size() > GT_NAME_BYTES)
-      throw gait::OptionError("--name", format("at most %u characters, found %zu", GT_NAME_BYTES, name->size()));
+      throw OptionError("--name", format("at most %u characters, found %zu", GT_NAME_BYTES, name->size()));
     options.name = *name;
   } else {
     options.name = motion_spec == gait::motion::kBuiltinMotionName
@@ -290,14 +314,14 @@ void print_summary(const std::string& output_path, const MotionInput& motion,
   std::printf("         %zu harmonics per coordinate, sampled at %zu points per stride\n", cycle.harmonic_count(),
               cycle.frames_per_stride());
   std::printf("stride   %.3f s = %.3f x human (%s)\n", trajectory.period_s, trajectory.time_scale,
-              trajectory.timing_rule.c_str());
+              timing_rule_text(trajectory.timing_rule).c_str());
   std::size_t driven = 0;
   for (const auto& joint : trajectory.joints) driven += joint.human_coordinate.empty() ? 0 : 1;
   std::printf("joints   %zu: %zu from the motion, %zu held at the URDF zero pose\n", trajectory.joints.size(), driven,
               trajectory.joints.size() - driven);
   std::printf("table    %zu keys %.1f ms apart: %s\n", compiled.key_count,
               compiled.duration_us / kMicrosPerMilli / static_cast<double>(compiled.key_count - 1),
-              compiled.key_rule.c_str());
+              key_rule_text(compiled.key_rule).c_str());
   std::printf("         tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().tick_us,
               compiled.image.size(), table.name().c_str(), table.crc32());
   std::printf("\n%-24s %3s  %-18s %8s %8s %10s %10s %10s\n", "joint", "id", "follows", "min deg", "max deg",

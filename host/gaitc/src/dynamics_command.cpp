@@ -378,7 +378,7 @@ int run_dynamics(const std::vector<std::string>& args) {
   try {
     support = gd::parseSupport(support_text);
   } catch (const std::invalid_argument& error) {
-    throw gait::OptionError("--support", error.what());
+    throw OptionError("--support", error.what());
   }
 
   const gd::Biped biped = load_robot(urdf_path);

@@ -63,7 +63,7 @@ int run_export(const std::vector<std::string>& args) {
   }
   const std::string table_path = arguments.single_positional("TABLE");
   const std::string format_name = arguments.value("--format").value_or(kCsvFormat);
-  if (format_name != kCsvFormat) throw gait::OptionError("--format", "only 'csv' is supported, found '" + format_name + "'");
+  if (format_name != kCsvFormat) throw OptionError("--format", "only 'csv' is supported, found '" + format_name + "'");
   const std::optional<double> requested_rate_hz = arguments.positive_number("--rate");
 
   const gait::table::Table table = gait::table::Table::read(table_path);

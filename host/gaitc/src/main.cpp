@@ -11,6 +11,7 @@
 #include "arguments.hpp"
 #include "commands.hpp"
 #include "gait/common/error.hpp"
+#include "gait/table/setting_error.hpp"
 
 namespace {
 
@@ -40,6 +41,17 @@ void print_usage(std::FILE* out) {
   std::fprintf(out, "\nRun 'gaitc <command> --help' for the options of a command.\n");
 }
 
+// The option that sets each setting of the table stage.
+const char* option_of(gait::table::Setting setting) {
+  switch (setting) {
+    case gait::table::Setting::kKeyCount: return "--keys";
+    case gait::table::Setting::kKeyPeriod: return "--key-period-ms";
+    case gait::table::Setting::kStride: return "--stride-s";
+    case gait::table::Setting::kExportRate: return "--rate";
+  }
+  return "?";
+}
+
 int dispatch(const std::vector<std::string>& args) {
   if (args.empty()) {
     print_usage(stderr);
@@ -65,8 +77,11 @@ int main(int argc, char** argv) {
   } catch (const gait::InputError& error) {
     std::fprintf(stderr, "gaitc: error: %s\n", error.what());
     return gaitc::kExitInputError;
-  } catch (const gait::OptionError& error) {
+  } catch (const gaitc::OptionError& error) {
     std::fprintf(stderr, "gaitc: error: %s\n", error.what());
+    return gaitc::kExitUsage;
+  } catch (const gait::table::SettingError& error) {
+    std::fprintf(stderr, "gaitc: error: %s: %s\n", option_of(error.setting()), error.problem().c_str());
     return gaitc::kExitUsage;
   } catch (const gaitc::UsageError& error) {
     const std::string help = error.command().empty() ? "gaitc --help" : "gaitc " + error.command() + " --help";

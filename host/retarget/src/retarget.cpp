@@ -111,13 +111,13 @@ void clamp_to_limits(std::vector<double>& knots, const robot::JointLimits& limit
 
 struct Timing {
   double period_s;
-  std::string rule;
+  TimingRule rule;
 };
 
 Timing choose_timing(const RetargetOptions& options, double human_period_s, const std::vector<JointTrajectory>& joints,
                      const robot::Robot& robot) {
-  if (options.stride_s) return {*options.stride_s, "--stride-s"};
-  if (options.time_scale) return {*options.time_scale * human_period_s, "--time-scale"};
+  if (options.stride_s) return {*options.stride_s, TimingRule::kStride};
+  if (options.time_scale) return {*options.time_scale * human_period_s, TimingRule::kTimeScale};
   // Speeds scale with 1 / time scale, so the slowest joint relative to its limit sets the scale.
   double scale = 1.0;
   for (const JointTrajectory& trajectory : joints) {
@@ -126,8 +126,7 @@ Timing choose_timing(const RetargetOptions& options, double human_period_s, cons
     scale = std::max(scale, trajectory.spline.peak_speed() / (kDefaultSpeedFraction * joint.limits.velocity_rad_s));
   }
   const double period_s = std::ceil(scale * human_period_s / kStrideRoundingS) * kStrideRoundingS;
-  return {period_s, "default: peak joint speed at most " + number_text(100.0 * kDefaultSpeedFraction, 0) +
-                        "% of the URDF velocity limit"};
+  return {period_s, TimingRule::kSpeedFraction};
 }
 
 }  // namespace

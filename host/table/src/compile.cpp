@@ -8,6 +8,7 @@
 
 #include "gait/common/error.hpp"
 #include "gait/table.h"
+#include "gait/table/setting_error.hpp"
 
 namespace gait::table {
 namespace {
@@ -30,23 +31,23 @@ std::size_t bank_segments_max(std::size_t joint_count) {
 
 struct KeyLayout {
   std::size_t segments;
-  std::string rule;
+  KeyRule rule;
 };
 
-// Checks a layout the user asked for; `option` names it in the error.
-void check_requested(std::size_t segments, std::uint32_t duration_us, std::size_t joint_count, const std::string& option) {
+// Checks a layout the caller asked for through `setting`.
+void check_requested(std::size_t segments, std::uint32_t duration_us, std::size_t joint_count, Setting setting) {
   if (segments < kMinSegments)
-    throw OptionError(option, "a looping table needs at least " + std::to_string(kMinSegments + 1) +
+    throw SettingError(setting, "a looping table needs at least " + std::to_string(kMinSegments + 1) +
                                   " keys (the last repeats the first)");
   const std::size_t segments_max = bank_segments_max(joint_count);
   if (segments > segments_max)
-    throw OptionError(option, std::to_string(segments + 1) + " keys of " + std::to_string(joint_count) + " joints take " +
+    throw SettingError(setting, std::to_string(segments + 1) + " keys of " + std::to_string(joint_count) + " joints take " +
                                   std::to_string(GT_HEADER_BYTES + (segments + 1) * GT_KEY_BYTES(joint_count)) +
                                   " bytes, more than a bank's " + std::to_string(GT_TABLE_BYTES_MAX) + " (at most " +
                                   std::to_string(segments_max + 1) + " keys)");
   const double spacing_us = static_cast<double>(duration_us) / static_cast<double>(segments);
   if (spacing_us > GT_SEGMENT_US_MAX)
-    throw OptionError(option, "keys " + fixed_text(spacing_us / 1000.0, 1) + " ms apart; the format allows at most " +
+    throw SettingError(setting, "keys " + fixed_text(spacing_us / 1000.0, 1) + " ms apart; the format allows at most " +
                                   std::to_string(GT_SEGMENT_US_MAX / 1000) + " ms");
 }
 
@@ -54,25 +55,24 @@ KeyLayout choose_layout(const KeyOptions& keys, std::size_t knot_count, std::uin
                         std::size_t joint_count) {
   if (keys.key_count) {
     const std::size_t segments = *keys.key_count > 0 ? *keys.key_count - 1 : 0;
-    check_requested(segments, duration_us, joint_count, "--keys");
-    return {segments, "--keys"};
+    check_requested(segments, duration_us, joint_count, Setting::kKeyCount);
+    return {segments, KeyRule::kKeyCount};
   }
   if (keys.key_period_s) {
     const auto segments = static_cast<std::size_t>(
         std::max(1L, std::lround(static_cast<double>(duration_us) / kMicrosPerSecond / *keys.key_period_s)));
-    check_requested(segments, duration_us, joint_count, "--key-period-ms");
-    return {segments, "--key-period-ms"};
+    check_requested(segments, duration_us, joint_count, Setting::kKeyPeriod);
+    return {segments, KeyRule::kKeyPeriod};
   }
   const std::size_t segments_max = bank_segments_max(joint_count);
-  if (knot_count > segments_max)
-    return {segments_max, "as many as a " + std::to_string(GT_TABLE_BYTES_MAX) + "-byte bank holds"};
+  if (knot_count > segments_max) return {segments_max, KeyRule::kBankCapacity};
   const std::size_t segments_min = (duration_us + GT_SEGMENT_US_MAX - 1) / GT_SEGMENT_US_MAX;
   if (segments_min > segments_max)
-    throw OptionError("--stride-s", "a stride of " + fixed_text(duration_us / kMicrosPerSecond, 1) +
+    throw SettingError(Setting::kStride, "a stride of " + fixed_text(duration_us / kMicrosPerSecond, 1) +
                                         " s needs keys more than " + std::to_string(GT_SEGMENT_US_MAX / 1000) +
                                         " ms apart or more than a bank holds; choose a shorter stride");
-  if (knot_count < segments_min) return {segments_min, "one per second, the longest segment the format allows"};
-  return {knot_count, "one per spline knot, so the table is the spline up to quantisation"};
+  if (knot_count < segments_min) return {segments_min, KeyRule::kLongestSegment};
+  return {knot_count, KeyRule::kSplineKnots};
 }
 
 std::int16_t position_q(const robot::ServoChannel& channel, double q_rad, double t_s, const std::string& servo_source) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "gait/common/error.hpp"
+#include "gait/table/setting_error.hpp"
 
 namespace gait::table {
 namespace {
@@ -22,7 +23,7 @@ std::uint32_t sample_time_us(std::size_t row, double rate_hz) {
 
 void check_rate(double rate_hz) {
   if (!(rate_hz > 0.0) || !(rate_hz <= kExportRateMaxHz))
-    throw OptionError("--rate", "must be a number of samples per second in (0, " +
+    throw SettingError(Setting::kExportRate, "must be a number of samples per second in (0, " +
                                     std::to_string(static_cast<long>(kExportRateMaxHz)) + "]");
 }
 

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
-/// The error types for bad input. Every stage throws InputError when a file is missing, malformed or
-/// inconsistent with another input, and OptionError when a command-line value cannot work; only the
-/// command line catches them, and prints each as one line, `gaitc: error: FILE: PROBLEM` or
-/// `gaitc: error: --OPTION: PROBLEM`. Programming errors are asserts or std::logic_error, never these.
+/// The error type for bad input. Every stage throws InputError when a file is missing, malformed or
+/// inconsistent with another input; only the command line catches it, and prints it as one line,
+/// `gaitc: error: FILE: PROBLEM`. A stage's setting whose value cannot work is that stage's own error
+/// (e.g. gait::table::SettingError), which names the setting, not a command-line option: only the
+/// command line knows its options. Programming errors are asserts or std::logic_error, never these.
 
 #include <cstddef>
 #include <stdexcept>
@@ -29,12 +30,8 @@ class InputError : public std::runtime_error {
   std::string problem_;
 };
 
-/// A command-line option whose value is malformed or cannot work with the inputs.
-class OptionError : public std::runtime_error {
- public:
-  /// \param[in] option the option as typed, e.g. "--keys".
-  /// \param[in] problem what is wrong with its value.
-  OptionError(const std::string& option, const std::string& problem);
-};
+/// `text` with its line breaks turned into spaces: an error is printed as one line, and some texts come
+/// from libraries (urdfdom, strerror) that may contain line breaks.
+std::string one_line(std::string text);
 
 }  // namespace gait

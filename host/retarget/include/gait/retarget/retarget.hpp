@@ -38,6 +38,13 @@ struct RetargetOptions {
   std::optional<double> time_scale;  ///< robot stride / human stride
 };
 
+/// Why the robot stride has the duration it has.
+enum class TimingRule {
+  kStride,         ///< RetargetOptions::stride_s, as asked
+  kTimeScale,      ///< RetargetOptions::time_scale, as asked
+  kSpeedFraction,  ///< the default: peak joint speed at most kDefaultSpeedFraction of the URDF velocity limit
+};
+
 /// One joint of the robot over one stride.
 struct JointTrajectory {
   std::string joint;             ///< URDF joint
@@ -54,7 +61,7 @@ struct RobotTrajectory {
   double human_period_s = 0.0;
   double period_s = 0.0;    ///< robot stride
   double time_scale = 0.0;  ///< period_s / human_period_s
-  std::string timing_rule;  ///< why this stride, for the summary
+  TimingRule timing_rule = TimingRule::kSpeedFraction;  ///< why this stride, for the summary
   std::vector<JointTrajectory> joints;
   std::vector<std::string> warnings;  ///< clamped joints, joints faster than their limit
 };

@@ -37,16 +37,26 @@ struct TableOptions {
   std::string name;  ///< the header's name field; longer than GT_NAME_BYTES is cut
 };
 
+/// Why a table has the keys it has.
+enum class KeyRule {
+  kKeyCount,        ///< KeyOptions::key_count, as asked
+  kKeyPeriod,       ///< KeyOptions::key_period_s, as asked
+  kBankCapacity,    ///< the spline has more knots than a GT_TABLE_BYTES_MAX bank holds keys: as many as fit
+  kLongestSegment,  ///< fewer knots than GT_SEGMENT_US_MAX segments need: one key per longest segment
+  kSplineKnots,     ///< the default: one key per spline knot, so the table is the spline up to quantisation
+};
+
 struct CompiledTable {
   std::vector<std::uint8_t> image;  ///< checked by gt_table_open()
   std::size_t key_count = 0;
   std::uint32_t duration_us = 0;
-  std::string key_rule;  ///< why this many keys, for the summary
+  KeyRule key_rule = KeyRule::kSplineKnots;  ///< why this many keys, for the summary
 };
 
 /// Samples, quantises and writes the table. Throws InputError(servos.source, ...) if a joint would leave
-/// the servo range 0..1023 or need a speed the format cannot store, and InputError("--keys"/
-/// "--key-period-ms", ...) for a key layout that the format cannot hold.
+/// the servo range 0..1023 or need a speed the format cannot store, and SettingError (setting_error.hpp)
+/// for a key layout that the format cannot hold: Setting::kKeyCount or kKeyPeriod for the one asked for,
+/// kStride for a stride that no layout of a bank's size spaces finely enough.
 CompiledTable compile_table(const retarget::RobotTrajectory& trajectory, const robot::ServoMap& servos,
                             const TableOptions& options);
 

@@ -35,7 +35,8 @@ using SupportFn = std::function<const char*(std::uint32_t t_us)>;
 /// Rows write_trajectory_csv() writes at rate_hz (header not counted).
 std::size_t export_row_count(const Table& table, double rate_hz);
 
-/// Writes the CSV above. Throws OptionError("--rate", ...) for a rate outside (0, kExportRateMaxHz], and
+/// Writes the CSV above. Throws SettingError(Setting::kExportRate, ...) for a rate outside
+/// (0, kExportRateMaxHz] (export_row_count() too), and
 /// InputError(servos.source, ...) if the servo map has no joint for one of the table's Dynamixel IDs.
 void write_trajectory_csv(const Table& table, const robot::ServoMap& servos, double rate_hz, std::ostream& out,
                           const ProgressFn& progress = {}, const SupportFn& support = {});
