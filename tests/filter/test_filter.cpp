@@ -343,8 +343,8 @@ std::pair<double filter::StepConfig::*, int> tightenedMargin(filter::CheckKind k
 }
 
 // Protects the refinement: a failed check of each kind moves its own margin, by at least the excess it
-// failed by, and no other; a passed check moves nothing. (When tightening matched names as strings, a
-// renamed check silently stopped tightening.)
+// failed by, and no other; a passed check moves nothing. The kinds, not their names, select the margin,
+// so renaming a check in the report cannot turn its tightening off.
 TEST(Filter, TighteningReactsToEachFailedCheckKind) {
   const std::vector<double filter::StepConfig::*> margins = {
       &filter::StepConfig::torque_margin,         &filter::StepConfig::min_normal_force_fraction,
