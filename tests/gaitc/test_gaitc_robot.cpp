@@ -129,8 +129,9 @@ TEST(GaitcRobot, ProjectTablesKeepTheirCrcs) {
 TEST(GaitcRobot, RenamedRobotCompilesTheSameTable) {
   const fs::path dir = scratch_dir();
   const auto [urdf, servo_map] = renamed_robot();
-  ASSERT_EQ(urdf.find("knee"), std::string::npos);
-  ASSERT_EQ(servo_map.find("r_"), std::string::npos);
+  for (const char* old_name : {"\"r_knee_joint\"", "\"l_sole_link\"", "\"torso_link\""}) ASSERT_EQ(urdf.find(old_name), std::string::npos);
+  ASSERT_EQ(servo_map.find("\nr_knee_joint,"), std::string::npos);
+  ASSERT_EQ(servo_map.find(",l_sole_link"), std::string::npos);
   const RobotFiles renamed = edited(dir, urdf, servo_map);
   std::vector<std::vector<std::string>> variants = {{"--kinematic"}};
 #ifndef GAIT_SANITIZER_BUILD

@@ -370,7 +370,7 @@ int run_dynamics(const std::vector<std::string>& args) {
   try {
     support = gd::parseSupport(support_text);
   } catch (const std::invalid_argument& error) {
-    throw gait::OptionError("--support", error.what());
+    throw OptionError("--support", error.what());
   }
 
   const gait::robot::Robot robot =
