@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   pinocchio::Data pin_data(pin_model);
   gd::Data data(ours);
   gd::ContactData contact(ours);
-  const int nj = biped.nj();
+  const int nj = biped.joint_count();
 
   std::mt19937 rng(kSeed);
   std::normal_distribution<double> normal(0.0, 1.0);

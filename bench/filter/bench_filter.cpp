@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
   const retarget::RobotTrajectory raw = retarget::retarget(motion::builtin_walk().sample(), robot, {});
   const filter::RetargetReference reference(raw, robot, options.step.step_s);
 
-  filter::StepProblem problem(robot, options.step, reference.stepFunction());
-  const std::vector<double> x0 = problem.referenceFit();
+  filter::StepProblem problem(robot, options.step, reference.step_function());
+  const std::vector<double> x0 = problem.reference_fit();
   std::vector<double> g(problem.inequality_count()), jac(problem.inequality_count() * problem.variable_count());
   const auto t0 = clock::now();
   problem.inequalities(x0.data(), g.data(), jac.data());

@@ -50,14 +50,14 @@ MarkerSet robot_markers(const std::vector<std::array<double, kJointsPerLeg>>& fr
     markers.time_s.push_back(static_cast<double>(k) / markers.rate_hz);
     Eigen::VectorXd q = dynamics::neutralConfiguration(model);
     for (std::size_t s = 0; s < 2; ++s)
-      for (std::size_t j = 0; j < kJointsPerLeg; ++j) q[model.bodies[static_cast<std::size_t>(model.bodyIndex(joints[s][j]))].idx_q] = frames_q[k][j];
+      for (std::size_t j = 0; j < kJointsPerLeg; ++j) q[model.bodies[static_cast<std::size_t>(model.body_index(joints[s][j]))].idx_q] = frames_q[k][j];
     dynamics::forwardKinematics(model, data, q);
     for (std::size_t s = 0; s < 2; ++s) {
       for (std::size_t p = 0; p < 3; ++p) {
-        const Eigen::Vector3d x = dynamics::framePlacement(model, data, model.frameIndex(links[s][p])).translation;
+        const Eigen::Vector3d x = dynamics::framePlacement(model, data, model.frame_index(links[s][p])).translation;
         markers.positions_m[s * 4 + p].push_back({x.x(), x.y(), x.z()});
       }
-      const Eigen::Vector3d toe = dynamics::framePlacement(model, data, model.frameIndex(soles[s])).act(Eigen::Vector3d(toe_ahead_m, 0, 0));
+      const Eigen::Vector3d toe = dynamics::framePlacement(model, data, model.frame_index(soles[s])).act(Eigen::Vector3d(toe_ahead_m, 0, 0));
       markers.positions_m[s * 4 + 3].push_back({toe.x(), toe.y(), toe.z()});
     }
   }
@@ -124,7 +124,7 @@ TEST(MarkerIk, JointLimitsHoldAndShowAsResidual) {
 void expect_within_limits(const MarkerIkResult& result) {
   for (std::size_t j = 0; j < result.joint_names.size(); ++j) {
     const dynamics::Model& model = robot().biped.model;
-    const auto& body = model.bodies[static_cast<std::size_t>(model.bodyIndex(result.joint_names[j]))];
+    const auto& body = model.bodies[static_cast<std::size_t>(model.body_index(result.joint_names[j]))];
     for (const std::vector<double>& q : result.q_rad) {
       ASSERT_GE(q[j], body.lower_rad) << result.joint_names[j];
       ASSERT_LE(q[j], body.upper_rad) << result.joint_names[j];

@@ -52,10 +52,10 @@ motion::Motion planar_stride(double a_rad, double b_rad, double c_rad) {
 Eigen::Matrix3d robot_sole(const MarkerIkResult& solved, std::size_t k, int side) {
   const dynamics::Model& model = bioloid().biped.model;
   Eigen::VectorXd q = dynamics::neutralConfiguration(model);
-  for (std::size_t j = 0; j < solved.joint_names.size(); ++j) q[model.bodies[model.bodyIndex(solved.joint_names[j])].idx_q] = solved.q_rad[k][j];
+  for (std::size_t j = 0; j < solved.joint_names.size(); ++j) q[model.bodies[model.body_index(solved.joint_names[j])].idx_q] = solved.q_rad[k][j];
   dynamics::Data data(model);
   dynamics::forwardKinematics(model, data, q);
-  return dynamics::framePlacement(model, data, model.frameIndex(side == 0 ? "r_sole_link" : "l_sole_link")).rotation;
+  return dynamics::framePlacement(model, data, model.frame_index(side == 0 ? "r_sole_link" : "l_sole_link")).rotation;
 }
 
 // Protects the conventions end to end: the human standing straight, feet flat, is the robot's q = 0.

@@ -43,8 +43,8 @@ class Dynamics : public ::testing::Test {
   Dynamics() : biped_(gait::robot::load_robot(urdfPath(), GAIT_BIOLOID_SERVO_MAP).biped), rng_(kSeed) {}
 
   const gd::Model& model() const { return biped_.model; }
-  int nj() const { return biped_.nj(); }
-  int joint(const std::string& name) const { return model().bodies[model().bodyIndex(name)].idx_v - 6; }
+  int nj() const { return biped_.joint_count(); }
+  int joint(const std::string& name) const { return model().bodies[model().body_index(name)].idx_v - 6; }
 
   VectorXd randomJoints() {
     VectorXd q(nj());
@@ -112,7 +112,7 @@ TEST_F(Dynamics, StandingInDoubleSupportCarriesWeightWithZmpUnderCom) {
   gd::ContactData cd(model());
   const VectorXd zero = VectorXd::Zero(nj());
   const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, gd::Support::kDouble, soleAtOrigin(), zero, zero, zero);
-  const double weight_n = model().totalMass() * kGravity_m_s2;
+  const double weight_n = model().total_mass() * kGravity_m_s2;
   EXPECT_NEAR(s.right.normal_force_n + s.left.normal_force_n, weight_n, kExactTol * weight_n);
   EXPECT_TRUE(s.right.in_contact && s.left.in_contact);
   EXPECT_GT(s.right.normal_force_n, 0.0);
@@ -132,7 +132,7 @@ TEST_F(Dynamics, StillOnOneFootCarriesWeightWithZmpUnderCom) {
   gd::ContactData cd(model());
   gd::Data data(model());
   const VectorXd zero = VectorXd::Zero(nj());
-  const double weight_n = model().totalMass() * kGravity_m_s2;
+  const double weight_n = model().total_mass() * kGravity_m_s2;
   for (gd::Support support : {gd::Support::kRight, gd::Support::kLeft}) {
     const VectorXd q_b = randomJoints();
     const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, support, soleAtOrigin(), q_b, zero, zero);

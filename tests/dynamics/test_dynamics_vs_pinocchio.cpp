@@ -91,12 +91,12 @@ struct Reference {
 
   Reference() : biped(gait::robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP).biped), oracle(readOracle(GAIT_PINOCCHIO_ORACLE)) {
     const gd::Model& model = biped.model;
-    if (static_cast<int>(oracle.joints.size()) != model.njoints())
+    if (static_cast<int>(oracle.joints.size()) != model.joint_count())
       throw std::runtime_error("the oracle and the model have different joint counts");
     perm_v.resize(model.nv);
     for (int k = 0; k < 6; ++k) perm_v[k] = k;
     for (std::size_t p = 0; p < oracle.joints.size(); ++p) {
-      const int body = model.bodyIndex(oracle.joints[p]);
+      const int body = model.body_index(oracle.joints[p]);
       if (body <= 0) throw std::runtime_error("the model has no joint '" + oracle.joints[p] + "'");
       perm_v[model.bodies[body].idx_v] = static_cast<int>(6 + p);
     }
@@ -145,7 +145,7 @@ class VsPinocchio : public ::testing::Test {
 
 // Protects the URDF loading: the same links, masses and fixed-joint merging give Pinocchio's total mass.
 TEST_F(VsPinocchio, TotalMassMatches) {
-  EXPECT_NEAR(biped_->model.totalMass(), oracle_->total_mass_kg, kRelTol * oracle_->total_mass_kg);
+  EXPECT_NEAR(biped_->model.total_mass(), oracle_->total_mass_kg, kRelTol * oracle_->total_mass_kg);
 }
 
 // Protects eq (1): Newton-Euler torques A(q) a + H(q, v) with a floating base, on random states.
@@ -214,7 +214,7 @@ TEST_F(VsPinocchio, CenterOfMassAndJacobianMatch) {
 TEST_F(VsPinocchio, SingleSupportInverseDynamicsMatchesIndependentFormulation) {
   gd::ContactData cd(biped_->model);
   for (const OracleCase& c : oracle_->cases) {
-    const VectorXd q_b = toOursQ(vec(c.at("q"))).tail(biped_->nj());
+    const VectorXd q_b = toOursQ(vec(c.at("q"))).tail(biped_->joint_count());
     const VectorXd qd_b = actuated(toOursV(vec(c.at("v"))));
     const VectorXd qdd_b = actuated(toOursV(vec(c.at("a"))));
     for (const auto& [name, support] : {std::pair{"r_sole_link", gd::Support::kRight}, {"l_sole_link", gd::Support::kLeft}}) {
@@ -225,7 +225,7 @@ TEST_F(VsPinocchio, SingleSupportInverseDynamicsMatchesIndependentFormulation) {
       EXPECT_TRUE(closeRel(s.base_pose.rotation, rowMajor(c.at(key + "base_rotation"), 3, 3)));
       EXPECT_TRUE(closeRel(s.base_velocity, vec(c.at(key + "base_velocity"))));
       EXPECT_TRUE(closeRel(s.base_acceleration, vec(c.at(key + "base_acceleration"))));
-      VectorXd tau_pin(6 + biped_->nj());
+      VectorXd tau_pin(6 + biped_->joint_count());
       tau_pin << VectorXd::Zero(6), vec(c.at(key + "tau"));
       EXPECT_TRUE(closeRel(s.tau_nm, actuated(toOursV(tau_pin))));
       const gd::FootContactTpl<double>& foot = support == gd::Support::kRight ? s.right : s.left;

@@ -68,8 +68,8 @@ TEST(BSpline, BasisSumsToOneAndDerivativesMatchFiniteDifferences) {
 std::pair<double, double> jacobianErrors(const filter::StepConfig& config) {
   const Inputs& in = inputs();
   const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
-  filter::StepProblem problem(in.robot, config, reference.stepFunction());
-  std::vector<double> x = problem.referenceFit();
+  filter::StepProblem problem(in.robot, config, reference.step_function());
+  std::vector<double> x = problem.reference_fit();
   // Move off the fit so no term is at a stationary point.
   for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.02 * std::sin(1.7 * static_cast<double>(i));
   const int n = problem.variable_count(), mi = problem.inequality_count(), me = problem.equality_count();
@@ -131,8 +131,8 @@ TEST(StepProblem, EvaluationAllocatesNothing) {
     filter::StepConfig config;
     config.double_support_s = double_support_s;
     const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
-    filter::StepProblem problem(in.robot, config, reference.stepFunction());
-    std::vector<double> x = problem.referenceFit();
+    filter::StepProblem problem(in.robot, config, reference.step_function());
+    std::vector<double> x = problem.reference_fit();
     const int n = problem.variable_count(), mi = problem.inequality_count(), me = problem.equality_count();
     std::vector<double> grad(n), g(mi), jg(static_cast<std::size_t>(mi) * n), h(me), jh(static_cast<std::size_t>(me) * n);
     x[0] += 0.01;  // a new iterate: the evaluation cache must refill
@@ -140,7 +140,7 @@ TEST(StepProblem, EvaluationAllocatesNothing) {
       problem.cost(x.data(), grad.data());
       problem.inequalities(x.data(), g.data(), jg.data());
       problem.equalities(x.data(), h.data(), jh.data());
-      problem.maxViolation(x.data());
+      problem.max_violation(x.data());
     });
     EXPECT_EQ(allocations, 0) << "double support " << double_support_s << " s (-1: the counter saw nothing)";
   }
@@ -179,7 +179,7 @@ TEST(Filter, StrideIsPeriodicAndMirrorSymmetric) {
   const dynamics::Model& model = inputs().robot.biped.model;
   const std::vector<int>& mirror = inputs().robot.mirror;
   filter::TablePlayer player(r.table, inputs().robot);
-  const int nj = model.njoints();
+  const int nj = model.joint_count();
   std::vector<double> q0(nj), qd0(nj), a(nj), qT(nj), qdT(nj), q2T(nj), qd2T(nj);
   const auto step_us = static_cast<std::uint32_t>(std::llround(filter::StepConfig().step_s * 1e6));
   player.state(0, q0.data(), qd0.data(), a.data());
@@ -277,8 +277,8 @@ filter::DenseCheck denseCheckOfTheReference(const filter::StepConfig& config) {
     reference.state(t, q, qd, qdd);
     return filter::strideSupport(t, config.step_s, config.double_support_s);
   };
-  const double weight_n = in.robot.biped.model.totalMass() * filter::kGravityM_s2;
-  return filter::denseCheck(in.robot.biped, filter::CheckLimits::fromConfig(config, weight_n), config.step_s,
+  const double weight_n = in.robot.biped.model.total_mass() * filter::kGravityM_s2;
+  return filter::denseCheck(in.robot.biped, filter::CheckLimits::from_config(config, weight_n), config.step_s,
                             config.double_support_s, state, state);
 }
 

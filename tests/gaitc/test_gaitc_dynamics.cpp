@@ -214,10 +214,10 @@ class GaitcDynamics : public ::testing::Test {
   }
 
   const gd::Model& model() const { return biped_.model; }
-  int joint(const std::string& name) const { return model().bodies[model().bodyIndex(name)].idx_v - 6; }
+  int joint(const std::string& name) const { return model().bodies[model().body_index(name)].idx_v - 6; }
 
   State still(double t_s) const {
-    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(biped_.nj());
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(biped_.joint_count());
     return State{t_s, zero, zero, zero};
   }
   // Hip -t, knee 2t, ankle -t on one leg ("r_" or "l_"): that sole stays flat, the leg shortens.
@@ -315,7 +315,7 @@ TEST_F(GaitcDynamics, StandingStillInDoubleSupportCarriesWeightWithZmpUnderCom) 
   ASSERT_EQ(doc["samples"].items.size(), states.size());
 
   const double weight_n = kRobotMass_kg * kGravity_m_s2;
-  ASSERT_NEAR(model().totalMass(), kRobotMass_kg, kPhysicsTol);
+  ASSERT_NEAR(model().total_mass(), kRobotMass_kg, kPhysicsTol);
   gd::Data data(model());
   for (const Json& sample : doc["samples"].items) {
     const Json& right = sample["right_foot"]["wrench_world"];
@@ -340,7 +340,7 @@ TEST_F(GaitcDynamics, StandingStillInDoubleSupportCarriesWeightWithZmpUnderCom) 
 TEST_F(GaitcDynamics, RightSupportEqualsLibraryCalledDirectly) {
   std::mt19937 rng(kSeed);
   std::normal_distribution<double> unit(0.0, 1.0);
-  const int nj = biped_.nj();
+  const int nj = biped_.joint_count();
   std::vector<State> states;
   for (int k = 0; k < kRandomSamples; ++k) {
     State s{k * kSamplePeriod_s, Eigen::VectorXd(nj), Eigen::VectorXd(nj), Eigen::VectorXd(nj)};

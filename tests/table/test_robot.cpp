@@ -30,9 +30,9 @@ TEST(RobotDescription, LegsAreTheUrdfChainsToTheSoles) {
             (std::vector<std::string>{"l_hip_twist_joint", "l_hip_lateral_joint", "l_hip_swing_joint", "l_knee_joint",
                                       "l_ankle_swing_joint", "l_ankle_lateral_joint"}));
   EXPECT_EQ(robot.legs[gait::robot::kRightLeg].sole_link, "r_sole_link");
-  EXPECT_EQ(robot.biped.right_sole, robot.biped.model.frameIndex("r_sole_link"));
-  EXPECT_EQ(robot.biped.left_sole, robot.biped.model.frameIndex("l_sole_link"));
-  EXPECT_EQ(robot.actuated_count(), 18);
+  EXPECT_EQ(robot.biped.right_sole, robot.biped.model.frame_index("r_sole_link"));
+  EXPECT_EQ(robot.biped.left_sole, robot.biped.model.frame_index("l_sole_link"));
+  EXPECT_EQ(robot.joint_count(), 18);
 }
 
 // Protects the mirror map E: it swaps each right joint with its left namesake, arms included, and
@@ -40,7 +40,7 @@ TEST(RobotDescription, LegsAreTheUrdfChainsToTheSoles) {
 TEST(RobotDescription, MirrorSwapsRightAndLeftJoints) {
   const Robot robot = test_support::project_robot();
   ASSERT_EQ(robot.mirror.size(), 18u);
-  for (int m = 0; m < robot.actuated_count(); ++m) {
+  for (int m = 0; m < robot.joint_count(); ++m) {
     const std::string& name = robot.coordinate_name(m);
     const std::string& mirrored = robot.coordinate_name(robot.mirror[static_cast<std::size_t>(m)]);
     EXPECT_EQ(mirrored.substr(2), name.substr(2)) << name;

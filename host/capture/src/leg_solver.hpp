@@ -61,7 +61,7 @@ inline RobotLeg robot_leg(const robot::Robot& robot, std::size_t side) {
   }
   // A body's link is its first frame: the joint's own frame.
   const auto link_frame = [&](robot::LegJoint joint) {
-    return multibody.frameIndex(multibody.bodies[static_cast<std::size_t>(description.joint[joint]) + 1].link_name);
+    return multibody.frame_index(multibody.bodies[static_cast<std::size_t>(description.joint[joint]) + 1].link_name);
   };
   leg.hip_frame = link_frame(robot::kHipRoll);
   leg.frame = {link_frame(robot::kKnee), link_frame(robot::kAnkleRoll), description.sole_frame};

@@ -99,7 +99,7 @@ double hullMargin(const Eigen::Vector2d& p, std::vector<Eigen::Vector2d> points)
 
 }  // namespace
 
-CheckLimits CheckLimits::fromConfig(const StepConfig& config, double weight_n) {
+CheckLimits CheckLimits::from_config(const StepConfig& config, double weight_n) {
   CheckLimits limits;
   limits.torque_max_nm = config.torque_max_nm;
   limits.mu = config.mu;
@@ -124,7 +124,7 @@ const ConstraintCheck* DenseCheck::find(CheckKind kind) const {
   return nullptr;
 }
 
-std::string DenseCheck::failureText() const {
+std::string DenseCheck::failure_text() const {
   std::ostringstream text;
   text.precision(4);
   for (const ConstraintCheck& c : checks) {
@@ -140,7 +140,7 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
                       const StateFn& state,
                       const StateFn& reference, const std::function<double()>& disagreement, double rate_hz) {
   const dynamics::Model& model = biped.model;
-  const int nj = biped.nj();
+  const int nj = biped.joint_count();
   dynamics::ContactData cd(model);
   const dynamics::SE3Tpl<double> stance_pose;  // the stance sole defines the world frame
   Eigen::VectorXd q(nj), qd(nj), qdd(nj), q_ref(nj), qd_ref(nj), qdd_ref(nj);

@@ -92,7 +92,7 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
   const dynamics::Model& model = biped.model;
   const double T = options.step.step_s;
   const double S = options.step.double_support_s;
-  const double weight_n = model.totalMass() * kGravityM_s2;
+  const double weight_n = model.total_mass() * kGravityM_s2;
   FilterResult result;
   result.human_step_s = 0.5 * raw.human_period_s;
   result.froude_step_s = result.human_step_s * std::sqrt(kRobotLegLengthM / kHumanLegLengthM);
@@ -102,13 +102,13 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
     reference.state(t, q, qd, qdd);
     return strideSupport(t, T, S);
   };
-  const CheckLimits limits = CheckLimits::fromConfig(options.step, weight_n);
+  const CheckLimits limits = CheckLimits::from_config(options.step, weight_n);
   result.raw_check = denseCheck(biped, limits, T, S, reference_state, reference_state);
 
   StepConfig config = options.step;
   std::vector<double> x;
   for (int round = 0; round <= options.refinements; ++round) {
-    StepProblem problem(robot, config, reference.stepFunction());
+    StepProblem problem(robot, config, reference.step_function());
     say("filter: round " + std::to_string(round) + ", " + std::to_string(problem.variable_count()) + " variables, " +
         std::to_string(config.collocation_points) + " collocation points, torque margin " +
         fixed(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed(1000 * config.zmp_margin_m, 1) +
@@ -119,7 +119,7 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
             fixed(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
     };
     bool from_reference = x.empty();
-    if (from_reference) x = problem.referenceFit();
+    if (from_reference) x = problem.reference_fit();
     StepSolution solution = solveStep(problem, x, options.solver, progress);
     result.total_evaluations += solution.evaluations;
     result.total_solve_time_s += solution.solve_time_s;
@@ -139,14 +139,14 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
     result.x = x;
     if (!solution.feasible) {
       const ConstraintInfo* worst = nullptr;
-      const double v = problem.maxViolation(x.data(), &worst);
+      const double v = problem.max_violation(x.data(), &worst);
       std::ostringstream text;
       text << "the optimiser found no step that meets every constraint at the collocation points: the largest violation is "
            << (worst ? constraintKindName(worst->kind) : "?");
       if (worst != nullptr && worst->joint >= 0) {
         // Torque rows name a model joint; velocity and periodicity rows a leg joint.
         const bool model_joint = worst->kind == ConstraintKind::kTorque;
-        text << " of " << robot.coordinate_name(model_joint ? worst->joint : problem.legModelIndex()[worst->joint]);
+        text << " of " << robot.coordinate_name(model_joint ? worst->joint : problem.leg_model_index()[worst->joint]);
       }
       if (worst != nullptr && worst->time_s >= 0.0) text << " at t = " << fixed(worst->time_s, 3) << " s";
       if (worst != nullptr) text << ", " << v * worst->scale << " " << worst->unit << " beyond its limit";
@@ -167,12 +167,12 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
       result.table = std::move(table);
       return result;
     }
-    say("filter: the dense check fails:\n" + result.check.failureText());
+    say("filter: the dense check fails:\n" + result.check.failure_text());
     tighten(config, result.check, weight_n);
     config.collocation_points = 2 * (config.collocation_points - 1) + 1;
   }
   result.failure = "the dense check of the played table still fails after " + std::to_string(options.refinements) +
-                   " refinements:\n" + result.check.failureText();
+                   " refinements:\n" + result.check.failure_text();
   return result;
 }
 

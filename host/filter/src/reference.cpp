@@ -23,7 +23,7 @@ double RetargetReference::leg(int leg_joint, double t_s) const {
   return splines_[leg_model_index_[leg_joint]]->position(t_s * time_scale_);
 }
 
-ReferenceFn RetargetReference::stepFunction() const {
+ReferenceFn RetargetReference::step_function() const {
   return [this](int leg_joint, double t_s) { return leg(leg_joint, t_s); };
 }
 

@@ -24,7 +24,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   Context& c = *static_cast<Context*>(data);
   const double J = c.problem->cost(x, grad);
   const ConstraintInfo* worst = nullptr;
-  const double violation = c.problem->maxViolation(x, &worst);
+  const double violation = c.problem->max_violation(x, &worst);
   ++c.evaluations;
   if (violation <= c.options->feasibility_tolerance && J < c.best_cost) {
     c.best_cost = J;
@@ -92,7 +92,7 @@ StepSolution solveStep(StepProblem& problem, const std::vector<double>& x0, cons
     solution.status = std::string("stopped: ") + e.what();
   }
   // The final x, if feasible, competes with the best feasible iterate seen.
-  const double final_violation = problem.maxViolation(x.data());
+  const double final_violation = problem.max_violation(x.data());
   const double final_J = problem.cost(x.data(), nullptr);
   if (final_violation <= options.feasibility_tolerance && final_J <= context.best_cost) {
     context.best_cost = final_J;
@@ -104,8 +104,8 @@ StepSolution solveStep(StepProblem& problem, const std::vector<double>& x0, cons
     solution.x = final_violation <= context.least_violation ? x : context.least_bad_x;
   }
   solution.cost = problem.cost(solution.x.data(), nullptr);
-  solution.tracking_cost = problem.trackingCost(solution.x.data());
-  solution.max_violation = problem.maxViolation(solution.x.data());
+  solution.tracking_cost = problem.tracking_cost(solution.x.data());
+  solution.max_violation = problem.max_violation(solution.x.data());
   solution.feasible = solution.max_violation <= options.feasibility_tolerance;
   solution.evaluations = context.evaluations;
   solution.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -69,9 +69,9 @@ struct StepProblem::AutoDiffState {
   explicit AutoDiffState(const dynamics::Biped& source)
       : biped(source.cast<AD>()),
         cd(this->biped.model),
-        q(dynamics::VectorX<AD>::Zero(source.nj())),
-        qd(dynamics::VectorX<AD>::Zero(source.nj())),
-        qdd(dynamics::VectorX<AD>::Zero(source.nj())) {}
+        q(dynamics::VectorX<AD>::Zero(source.joint_count())),
+        qd(dynamics::VectorX<AD>::Zero(source.joint_count())),
+        qdd(dynamics::VectorX<AD>::Zero(source.joint_count())) {}
   dynamics::BipedTpl<AD> biped;
   dynamics::ContactDataTpl<AD> cd;
   dynamics::VectorX<AD> q, qd, qdd;
@@ -105,7 +105,7 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
       spline_(config.step_s, config.control_points),
       leg_model_index_(filteredCoordinates(robot)) {
   const dynamics::Model& model = biped_.model;
-  const int nj = biped_.nj();
+  const int nj = biped_.joint_count();
   if (config.collocation_points < kMinCollocationPoints || config.collocation_points % 2 == 0)
     throw std::invalid_argument("the number of collocation points must be odd and at least 3 (t = T/2 is one)");
   if (!(config.torque_max_nm > 0.0) || !(config.torque_margin >= 0.0 && config.torque_margin < 1.0))
@@ -125,7 +125,7 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
     if (!filtered && config_.fixed_q_b[m] != config_.fixed_q_b[mirror_[m]])
       throw std::invalid_argument("the arm pose is not mirror symmetric at " + model.bodies[m + 1].joint_name);
   }
-  weight_n_ = model.totalMass() * kGravityM_s2;
+  weight_n_ = model.total_mass() * kGravityM_s2;
   const int K = config.control_points;
   const int n = variable_count();
   const int N = config.collocation_points;
@@ -185,7 +185,7 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
     inequality_rows_.push_back(i * rows_per_point_ + local);
   };
   for (int i = 0; i < points; ++i) {
-    const bool both_feet = inDoubleSupport(i);
+    const bool both_feet = in_double_support(i);
     point_row(i, kRowNormal, ConstraintKind::kNormalForce, -1, weight_n_, "N");
     point_row(i, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
     for (int j = 0; j < kFilteredJointCount; ++j) {
@@ -268,9 +268,9 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
 
 StepProblem::~StepProblem() = default;
 
-void StepProblem::jointState(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const {
+void StepProblem::joint_state(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const {
   const int K = config_.control_points;
-  const int nj = biped_.nj();
+  const int nj = biped_.joint_count();
   for (int m = 0; m < nj; ++m) {
     q_b[m] = config_.fixed_q_b[m];
     qd_b[m] = 0.0;
@@ -292,7 +292,7 @@ void StepProblem::evaluate(const double* x) {
   const int n = variable_count();
   if (cache_valid_ && std::equal(x, x + n, cached_x_.begin())) return;
   const int K = config_.control_points;
-  const int nj = biped_.nj();
+  const int nj = biped_.joint_count();
   const int points = static_cast<int>(times_.size());
   AutoDiffState& s = *ad_;
   const double torque_limit = config_.torque_max_nm * (1.0 - config_.torque_margin);
@@ -319,7 +319,7 @@ void StepProblem::evaluate(const double* x) {
       s.qd[m] = AD(v[1], kStateDerivs, kFilteredJointCount + j);
       s.qdd[m] = AD(v[2], kStateDerivs, 2 * kFilteredJointCount + j);
     }
-    const bool both_feet = inDoubleSupport(i);
+    const bool both_feet = in_double_support(i);
     const auto& sol = both_feet ? dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kDouble, s.stance,
                                                                     s.q, s.qd, s.qdd,
                                                                     dynamics::ContactTolerances::unchecked())
@@ -387,7 +387,7 @@ void StepProblem::evaluate(const double* x) {
   cache_valid_ = true;
 }
 
-double StepProblem::trackingCost(const double* x) const {
+double StepProblem::tracking_cost(const double* x) const {
   const int K = config_.control_points;
   double J = 0.0;
   for (int j = 0; j < kFilteredJointCount; ++j) {
@@ -420,7 +420,7 @@ double StepProblem::cost(const double* x, double* grad) {
 
 // Adds the derivative of point row `point_row` (point · rows + local), chained through that point's
 // B-spline basis, times `sign`, to the Jacobian row `out` (n entries).
-void StepProblem::chainPointRow(int point_row, double sign, double* out) const {
+void StepProblem::chain_point_row(int point_row, double sign, double* out) const {
   const int K = config_.control_points;
   const double* d = &point_deriv_[static_cast<std::size_t>(point_row) * kStateDerivs];
   const BasisSample& b = basis_[point_row / rows_per_point_];
@@ -440,7 +440,7 @@ void StepProblem::inequalities(const double* x, double* g, double* jac) {
   int row = 0;
   for (const int point_row : inequality_rows_) {
     g[row] = point_value_[point_row];
-    if (jac != nullptr) chainPointRow(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
+    if (jac != nullptr) chain_point_row(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
     ++row;
   }
   for (int j = 0; j < kFilteredJointCount; ++j) {
@@ -485,20 +485,20 @@ void StepProblem::equalities(const double* x, double* h, double* jac) {
     set(row, e * K, w_start);
   }
   // The swing sole's placement rows; a trailing sole's x, y and yaw relative to point 0's.
-  const int placement_base = rowEquality(biped_.nj());
+  const int placement_base = rowEquality(biped_.joint_count());
   for (const int point_row : equality_rows_) {
     const int local = point_row % rows_per_point_;
     const bool relative = point_row >= rows_per_point_ && local - placement_base >= kFirstRelativePlacementRow;
     h[row] = point_value_[point_row] - (relative ? point_value_[local] : 0.0);
     if (jac != nullptr) {
-      chainPointRow(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
-      if (relative) chainPointRow(local, -1.0, jac + static_cast<std::size_t>(row) * n);
+      chain_point_row(point_row, 1.0, jac + static_cast<std::size_t>(row) * n);
+      if (relative) chain_point_row(local, -1.0, jac + static_cast<std::size_t>(row) * n);
     }
     ++row;
   }
 }
 
-double StepProblem::maxViolation(const double* x, const ConstraintInfo** worst) {
+double StepProblem::max_violation(const double* x, const ConstraintInfo** worst) {
   inequalities(x, g_buffer_.data(), nullptr);
   equalities(x, h_buffer_.data(), nullptr);
   double largest = 0.0;
@@ -516,7 +516,7 @@ double StepProblem::maxViolation(const double* x, const ConstraintInfo** worst) 
   return largest;
 }
 
-std::vector<double> StepProblem::referenceFit() const {
+std::vector<double> StepProblem::reference_fit() const {
   const int K = config_.control_points;
   const Eigen::Map<const Eigen::MatrixXd> gram(gram_.data(), K, K);  // symmetric: row/column order agree
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);

@@ -42,7 +42,7 @@ std::string unplannedReason(const gt_table_t& view, const std::vector<std::uint8
 
   // 2. The second step is the mirror image of the first.
   const dynamics::Model& model = biped.model;
-  const int nj = biped.nj();
+  const int nj = biped.joint_count();
   const std::vector<int>& mirror = robot.mirror;
   // A joint the servo map does not know: the export names that problem itself.
   for (std::uint8_t j = 0; j < view.joint_count; ++j) {

@@ -32,7 +32,7 @@ dynamics::Support strideState(const StepProblem& problem, const std::vector<doub
   const double T = problem.config().step_s;
   const dynamics::Support support = stepSupport(t_s < T, t_s < T ? t_s : t_s - T, problem.config().double_support_s);
   if (t_s < T) {
-    problem.jointState(x.data(), t_s, q_b, qd_b, qdd_b);
+    problem.joint_state(x.data(), t_s, q_b, qd_b, qdd_b);
     return support;
   }
   const int nj = static_cast<int>(mirror.size());
@@ -41,7 +41,7 @@ dynamics::Support strideState(const StepProblem& problem, const std::vector<doub
   q.resize(nj);
   qd.resize(nj);
   qdd.resize(nj);
-  problem.jointState(x.data(), t_s - T, q.data(), qd.data(), qdd.data());
+  problem.joint_state(x.data(), t_s - T, q.data(), qd.data(), qdd.data());
   for (int m = 0; m < nj; ++m) {
     q_b[m] = q[mirror[m]];
     qd_b[m] = qd[mirror[m]];
@@ -52,7 +52,7 @@ dynamics::Support strideState(const StepProblem& problem, const std::vector<doub
 
 std::vector<std::uint8_t> writeStrideTable(const StepProblem& problem, const std::vector<double>& x,
                                            const robot::Robot& robot, const table::TableHeader& header) {
-  const int nj = problem.biped().nj();
+  const int nj = problem.biped().joint_count();
   const std::size_t joints = robot.servos.channels.size();
   const int spans = problem.spline().spans();
   const double T = problem.config().step_s;

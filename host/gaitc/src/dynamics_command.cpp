@@ -89,7 +89,7 @@ struct Column {
 
 /// The actuated joint k (model order) of a joint name, or -1 if the model has no such joint.
 int actuated_index(const gd::Model& model, std::string_view joint_name) {
-  const int body = model.bodyIndex(std::string(joint_name));
+  const int body = model.body_index(std::string(joint_name));
   // Body 0 is the floating base: it is not an actuated joint whatever its name.
   return body >= 1 ? model.bodies[body].idx_v - kBaseDofs : -1;
 }
@@ -149,7 +149,7 @@ std::vector<Sample> read_trajectory(const std::string& path, const gait::robot::
   const gd::Biped& biped = robot.biped;
   const std::string text = gait::read_text_file(path);
   const std::vector<std::string_view> lines = gait::split_lines(text);
-  const long joint_count = biped.nj();
+  const long joint_count = biped.joint_count();
   std::optional<std::vector<Column>> columns;
   std::vector<Sample> samples;
   for (std::size_t index = 0; index < lines.size(); ++index) {
@@ -216,7 +216,7 @@ std::vector<gd::ContactSolution> solve_trajectory(const gd::Biped& biped, gd::Su
     const Eigen::Quaterniond base_rotation(s.base_pose.rotation);
     q.head<3>() = s.base_pose.translation;
     q.segment<4>(3) = base_rotation.coeffs();
-    q.tail(biped.nj()) = sample.joints[kAngle];
+    q.tail(biped.joint_count()) = sample.joints[kAngle];
     gd::forwardKinematics(biped.model, kinematics_data, q);
     const bool right_stance = support == gd::Support::kRight;
     const double swing_height_m =

@@ -54,23 +54,23 @@ class TreeBuilder {
       : path_(path), urdf_(urdf), model_(model) {}
 
   // Adds the link (placed in `body` by `body_M_link`) as a frame, merges its inertia, then walks its children.
-  void addLink(const urdf::Link& link, int body, const SE3& body_M_link) {
+  void add_link(const urdf::Link& link, int body, const SE3& body_M_link) {
     model_.frames.push_back({link.name, body, body_M_link});
     model_.bodies[body].inertia = model_.bodies[body].inertia + linkInertia(path_, link).transformed(body_M_link);
     std::vector<urdf::JointSharedPtr> joints(link.child_joints.begin(), link.child_joints.end());
     // Sorted by name so the coordinate order does not depend on urdfdom's container order.
     std::sort(joints.begin(), joints.end(), [](const auto& a, const auto& b) { return a->name < b->name; });
-    for (const auto& joint : joints) addJoint(*joint, link, body, body_M_link);
+    for (const auto& joint : joints) add_joint(*joint, link, body, body_M_link);
   }
 
  private:
-  void addJoint(const urdf::Joint& joint, const urdf::Link& parent_link, int body, const SE3& body_M_parent_link) {
-    const urdf::LinkConstSharedPtr child = findLink(joint.child_link_name);
+  void add_joint(const urdf::Joint& joint, const urdf::Link& parent_link, int body, const SE3& body_M_parent_link) {
+    const urdf::LinkConstSharedPtr child = find_link(joint.child_link_name);
     const SE3 body_M_joint = body_M_parent_link * toSE3(joint.parent_to_joint_origin_transform);
     if (!finite(body_M_joint)) fail(path_, "joint '" + joint.name + "' has a non-finite origin");
     switch (joint.type) {
       case urdf::Joint::FIXED:
-        addLink(*child, body, body_M_joint);
+        add_link(*child, body, body_M_joint);
         return;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::CONTINUOUS: {
@@ -100,7 +100,7 @@ class TreeBuilder {
           b.velocity_rad_s = joint.limits->velocity;
         }
         model_.bodies.push_back(b);
-        addLink(*child, static_cast<int>(model_.bodies.size()) - 1, SE3());
+        add_link(*child, static_cast<int>(model_.bodies.size()) - 1, SE3());
         return;
       }
       default:
@@ -109,7 +109,7 @@ class TreeBuilder {
     }
   }
 
-  urdf::LinkConstSharedPtr findLink(const std::string& name) const {
+  urdf::LinkConstSharedPtr find_link(const std::string& name) const {
     urdf::LinkConstSharedPtr link = urdf_.getLink(name);
     if (!link) fail(path_, "link '" + name + "' is named by a joint but not defined");
     return link;
@@ -140,7 +140,7 @@ Model build_multibody(const urdf::ModelInterface& urdf, const std::string& urdf_
   model.nv = 6;
 
   TreeBuilder builder(urdf_path, urdf, model);
-  builder.addLink(*root, 0, SE3());
+  builder.add_link(*root, 0, SE3());
   return model;
 }
 

@@ -31,7 +31,7 @@ std::vector<const ServoChannel*> limb_channels(const Robot& robot, Limb limb) {
   for (const ServoChannel& channel : robot.servos.channels)
     if (channel.limb == limb) channels.push_back(&channel);
   std::sort(channels.begin(), channels.end(), [&](const ServoChannel* a, const ServoChannel* b) {
-    return multibody.bodyIndex(a->joint) < multibody.bodyIndex(b->joint);
+    return multibody.body_index(a->joint) < multibody.body_index(b->joint);
   });
   return channels;
 }
@@ -45,7 +45,7 @@ LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_sour
   if (chain.channels.empty()) return chain;
   int parent_body = 0;  // the floating base: the root link
   for (const ServoChannel* channel : chain.channels) {
-    const int body = multibody.bodyIndex(channel->joint);
+    const int body = multibody.body_index(channel->joint);
     const int parent = multibody.bodies[static_cast<std::size_t>(body)].parent;
     if (parent != parent_body)
       throw InputError::at_line(source, channel->line,
@@ -63,7 +63,7 @@ LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_sour
   }
   const ServoChannel& last = *chain.channels.back();
   if (last.tip_link.empty()) return chain;
-  chain.tip_frame = multibody.frameIndex(last.tip_link);
+  chain.tip_frame = multibody.frame_index(last.tip_link);
   if (chain.tip_frame < 0)
     throw InputError::at_line(source, last.line,
                               limb_text(limb) + " ends in the link " + last.tip_link + ", which " + urdf_source +
@@ -89,7 +89,7 @@ Leg leg_of(const LimbChain& chain, Limb limb, const Robot& robot) {
 }  // namespace
 
 int Robot::coordinate_of(const ServoChannel& channel) const {
-  const int body = biped.model.bodyIndex(channel.joint);
+  const int body = biped.model.body_index(channel.joint);
   assert(body > 0 && "the servo map was checked against this model");
   return body - 1;
 }
@@ -113,15 +113,15 @@ Robot load_robot(const std::string& urdf_path, const std::string& servo_map_path
   robot.biped.model = std::move(urdf.multibody);
   robot.servos = load_servo_map(servo_map_path, robot.model);
   const dynamics::Model& multibody = robot.biped.model;
-  if (!(multibody.totalMass() > 0.0)) throw InputError(urdf_path, "the robot has no mass");
+  if (!(multibody.total_mass() > 0.0)) throw InputError(urdf_path, "the robot has no mass");
   for (std::size_t body = 1; body < multibody.bodies.size(); ++body) {
     const std::string& joint = multibody.bodies[body].joint_name;
     if (robot.servos.find_joint(joint) == nullptr)
       throw InputError(servo_map_path, "no servo drives the joint " + joint + " of " + urdf_path);
   }
 
-  robot.mirror.resize(static_cast<std::size_t>(robot.actuated_count()));
-  for (int m = 0; m < robot.actuated_count(); ++m) robot.mirror[static_cast<std::size_t>(m)] = m;
+  robot.mirror.resize(static_cast<std::size_t>(robot.joint_count()));
+  for (int m = 0; m < robot.joint_count(); ++m) robot.mirror[static_cast<std::size_t>(m)] = m;
   // The counts first: a limb short of a joint is reported as that, not as the chain it breaks.
   for (const auto& [right, left] : kMirrorLimbs) {
     const std::size_t right_count = limb_channels(robot, right).size(), left_count = limb_channels(robot, left).size();

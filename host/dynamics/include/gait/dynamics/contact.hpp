@@ -45,7 +45,7 @@ template <typename Scalar> struct BipedTpl {
   int right_sole = -1;  ///< frame index of the right sole (contact frame: bottom centre, z up)
   int left_sole = -1;
 
-  int nj() const { return model.nv - 6; }
+  int joint_count() const { return model.nv - 6; }
   template <typename NewScalar> BipedTpl<NewScalar> cast() const {
     return BipedTpl<NewScalar>{model.template cast<NewScalar>(), right_sole, left_sole};
   }
@@ -303,7 +303,7 @@ const ContactSolutionTpl<Scalar>& contactInverseDynamics(const BipedTpl<Scalar>&
   const ModelTpl<Scalar>& model = biped.model;
   DataTpl<Scalar>& data = cd.data;
   ContactSolutionTpl<Scalar>& s = cd.solution;
-  const int nj = biped.nj();
+  const int nj = biped.joint_count();
   detail::requireSize(q_b.size(), nj, "q_b");
   detail::requireSize(qd_b.size(), nj, "qd_b");
   detail::requireSize(qdd_b.size(), nj, "qdd_b");

@@ -50,20 +50,20 @@ template <typename Scalar> struct ModelTpl {
   Vector3<Scalar> gravity_m_s2 = Vector3<Scalar>(Scalar(0), Scalar(0), Scalar(-9.81));
   std::string source;                    ///< the URDF path, for messages
 
-  int njoints() const { return static_cast<int>(bodies.size()) - 1; }  ///< revolute joints
-  double totalMass() const {
+  int joint_count() const { return static_cast<int>(bodies.size()) - 1; }  ///< revolute joints
+  double total_mass() const {
     double m = 0.0;
     for (const auto& b : bodies) m += scalarValue(b.inertia.mass_kg);
     return m;
   }
   /// Index of the body moved by the named joint, or -1.
-  int bodyIndex(const std::string& joint_name) const {
+  int body_index(const std::string& joint_name) const {
     for (std::size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].joint_name == joint_name) return static_cast<int>(i);
     return -1;
   }
   /// Index of the named frame (URDF link), or -1.
-  int frameIndex(const std::string& link_name) const {
+  int frame_index(const std::string& link_name) const {
     for (std::size_t i = 0; i < frames.size(); ++i)
       if (frames[i].name == link_name) return static_cast<int>(i);
     return -1;

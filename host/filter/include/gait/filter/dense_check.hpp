@@ -38,7 +38,7 @@ struct CheckLimits {
   double ground_tolerance_m = kGroundToleranceM;
   double ground_tilt_rad = dynamics::ContactTolerances().ground_tilt_rad;
   /// The limits a StepConfig asks for (without its optimiser margins).
-  static CheckLimits fromConfig(const StepConfig& config, double weight_n);
+  static CheckLimits from_config(const StepConfig& config, double weight_n);
 };
 
 /// The joint state (model order) at stride time t, and which sole is the stance sole.
@@ -65,7 +65,7 @@ enum class CheckKind {
 constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kTrailingSoleTurn) + 1;
 
 /// The name of a check everywhere it is shown: report.json ("checks"[].name, which
-/// tools/plot_filter_report.py and other consumers read), DenseCheck::failureText() and so the filter's
+/// tools/plot_filter_report.py and other consumers read), DenseCheck::failure_text() and so the filter's
 /// failure message, e.g. "torque", "zmp_margin", "swing_clearance_mid_step".
 const char* checkKindName(CheckKind kind);
 
@@ -90,7 +90,7 @@ struct DenseCheck {
   /// The check of `kind`, or nullptr if it was not checked (the double-support kinds without that phase).
   const ConstraintCheck* find(CheckKind kind) const;
   /// One line per failed constraint: which, when, by how much.
-  std::string failureText() const;
+  std::string failure_text() const;
 
   // Summary numbers (the report's).
   std::vector<std::string> joint_names;      ///< model order

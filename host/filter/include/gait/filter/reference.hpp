@@ -24,7 +24,7 @@ class RetargetReference {
   double time_scale() const { return time_scale_; }
   /// q_ref of filtered joint j (filteredCoordinates() order) at t in [0, T] of the right-stance step.
   double leg(int leg_joint, double t_s) const;
-  ReferenceFn stepFunction() const;
+  ReferenceFn step_function() const;
   /// The whole reference stride (both steps) at stride time t in [0, 2T): q, q̇, q̈ in model order.
   void state(double t_s, double* q_b, double* qd_b, double* qdd_b) const;
   int joint_count() const { return static_cast<int>(splines_.size()); }

@@ -166,36 +166,36 @@ class StepProblem {
   const std::vector<double>& lower_bounds() const { return lower_; }
   const std::vector<double>& upper_bounds() const { return upper_; }
   /// Model index (into q_b) of each leg joint.
-  const std::array<int, kFilteredJointCount>& legModelIndex() const { return leg_model_index_; }
+  const std::array<int, kFilteredJointCount>& leg_model_index() const { return leg_model_index_; }
   double weight_n() const { return weight_n_; }
 
   /// The cost J (rad²) and, if grad is not null, its gradient.
   double cost(const double* x, double* grad);
   /// The tracking part of J alone, eq. 21 (rad²).
-  double trackingCost(const double* x) const;
+  double tracking_cost(const double* x) const;
   /// The scaled inequality rows g(x) ≤ 0 and, if jac is not null, their Jacobian (row-major, m × n).
   void inequalities(const double* x, double* g, double* jac);
   /// The scaled equality rows h(x) = 0 and their Jacobian.
   void equalities(const double* x, double* h, double* jac);
   /// The largest violation over all rows, in scaled units (0 if feasible), and which row.
-  double maxViolation(const double* x, const ConstraintInfo** worst = nullptr);
+  double max_violation(const double* x, const ConstraintInfo** worst = nullptr);
 
   /// The least-squares B-spline fit of the reference: the unconstrained minimiser of J, clamped into
   /// the bounds.
-  std::vector<double> referenceFit() const;
+  std::vector<double> reference_fit() const;
   /// The full joint state (model order) at time t for variables x.
-  void jointState(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const;
+  void joint_state(const double* x, double t_s, double* q_b, double* qd_b, double* qdd_b) const;
 
   /// Times of the collocation points: N uniform ones, then (with a double-support phase) its end S and
   /// the swing's middle (S + T)/2 where they are not on that grid, in increasing order.
-  const std::vector<double>& collocationTimes() const { return times_; }
+  const std::vector<double>& collocation_times() const { return times_; }
   /// Whether collocation point i lies in the double-support phase.
-  bool inDoubleSupport(int i) const { return double_support_[i] != 0; }
+  bool in_double_support(int i) const { return double_support_[i] != 0; }
 
  private:
   struct AutoDiffState;  // the AutoDiff model and scratch, kept out of this header
   void evaluate(const double* x);
-  void chainPointRow(int point_row, double sign, double* out) const;
+  void chain_point_row(int point_row, double sign, double* out) const;
 
   dynamics::Biped biped_;
   std::vector<int> mirror_;
@@ -224,7 +224,7 @@ class StepProblem {
   bool cache_valid_ = false;
   std::vector<double> point_value_;   // N × rows_per_point
   std::vector<double> point_deriv_;   // N × rows_per_point × 36
-  std::vector<double> g_buffer_, h_buffer_;  // for maxViolation
+  std::vector<double> g_buffer_, h_buffer_;  // for max_violation
   std::unique_ptr<AutoDiffState> ad_;
 };
 

@@ -43,7 +43,7 @@ struct Robot {
   std::vector<int> mirror;
 
   /// Number of actuated coordinates (the multibody's revolute joints).
-  int actuated_count() const { return biped.nj(); }
+  int joint_count() const { return biped.joint_count(); }
   /// Name of actuated coordinate m, for messages and reports.
   const std::string& coordinate_name(int m) const { return biped.model.bodies[static_cast<std::size_t>(m) + 1].joint_name; }
   /// The actuated coordinate of a servo channel; the servo map's check guarantees it exists.
