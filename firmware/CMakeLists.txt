@@ -30,10 +30,12 @@ if(GAIT_TARGET STREQUAL "stm32f103")
   set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/gait_table.S" PROPERTIES OBJECT_DEPENDS "${GAIT_TABLE}")
 
   set(board_dir "${CMAKE_CURRENT_SOURCE_DIR}/board/stm32f103")
+  # board.c on top; the drivers below it; the leaf helpers (gpio, nvic, irq_time, wait, status) last.
+  set(board_sources startup.c board.c clock.c uart.c adc.c flash.c gpio.c nvic.c irq_time.c wait.c status.c)
+  list(TRANSFORM board_sources PREPEND board/stm32f103/)
   add_executable(gait_firmware
     ${GAIT_FW_CORE_SOURCES} core/main.c
-    board/stm32f103/startup.c board/stm32f103/board.c board/stm32f103/clock.c board/stm32f103/uart.c
-    board/stm32f103/adc.c board/stm32f103/flash.c "${CMAKE_CURRENT_BINARY_DIR}/gait_table.S")
+    ${board_sources} "${CMAKE_CURRENT_BINARY_DIR}/gait_table.S")
   set_target_properties(gait_firmware PROPERTIES SUFFIX ".elf" C_EXTENSIONS OFF LINK_DEPENDS "${board_dir}/cm530_app.ld")
   target_include_directories(gait_firmware PRIVATE core board "${board_dir}")
   target_link_libraries(gait_firmware PRIVATE gait_shared)

@@ -11,8 +11,16 @@
  * tick before it is sampled again (tician waits 5 us). Each gyro axis is sampled every second tick
  * (62.5..250 Hz). A sample older than a few ticks is reported as missing: that is what a dead ADC looks
  * like, and what QEMU (whose ADC reads 0 and never converts) shows. */
+#include "adc.h"
+
+#include <stdbool.h>
+
 #include "board.h"
-#include "board_internal.h"
+#include "cm530.h"
+#include "gpio.h"
+#include "irq_time.h"
+#include "nvic.h"
+#include "wait.h"
 
 #define ADC_STABILISE_US 1u              /* tSTAB after ADON, datasheet */
 #define ADC_CALIBRATION_TIMEOUT_US 1000u /* calibration takes 83 ADC cycles: 7 us at 12 MHz */
@@ -39,6 +47,7 @@ static volatile bool sample_seen[BOARD_ADC_COUNT];
 static volatile uint32_t step;         /* the conversion running or next to run */
 static volatile bool converting;
 static volatile uint32_t burst_started; /* tick count when the running burst started */
+static volatile uint32_t tick_count;    /* SysTick interrupts since boot, as adc_on_tick last had it */
 
 static void mux_select(uint32_t select) {
   const uint32_t select0 = 1u << CM530_ADC_SELECT0_PIN, select1 = 1u << CM530_ADC_SELECT1_PIN;
@@ -68,12 +77,12 @@ void adc_setup(void) {
    * and board_adc_read then says so. Software-triggered regular conversions of one channel (SQR1.L 0). */
   ADC1->CR1 = ADC_CR1_EOCIE;
   ADC1->CR2 = ADC_CR2_ADON | ADC_CR2_EXTSEL_SWSTART | ADC_CR2_EXTTRIG;
-  volatile uint32_t settle = POLL_LOOPS(ADC_STABILISE_US, CM530_SYSCLK_MAX_HZ);
+  volatile uint32_t settle = WAIT_LOOPS(ADC_STABILISE_US, CM530_SYSCLK_MAX_HZ);
   while (settle > 0u) settle = settle - 1u;
   ADC1->CR2 |= ADC_CR2_RSTCAL;
-  (void)board_wait_flag(&ADC1->CR2, ADC_CR2_RSTCAL, 0u, POLL_LOOPS(ADC_CALIBRATION_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
+  (void)wait_flag(&ADC1->CR2, ADC_CR2_RSTCAL, 0u, WAIT_LOOPS(ADC_CALIBRATION_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
   ADC1->CR2 |= ADC_CR2_CAL;
-  (void)board_wait_flag(&ADC1->CR2, ADC_CR2_CAL, 0u, POLL_LOOPS(ADC_CALIBRATION_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
+  (void)wait_flag(&ADC1->CR2, ADC_CR2_CAL, 0u, WAIT_LOOPS(ADC_CALIBRATION_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
   /* The longest sample time: the mux output and the battery divider are high-impedance sources. */
   for (uint32_t i = 0; i < STEP_COUNT; ++i) set_sample_time(ADC1, steps[i].channel, ADC_SMP_239_5_CYCLES);
   step = 0;
@@ -86,11 +95,11 @@ static void convert(uint32_t channel) {
   ADC1->CR2 |= ADC_CR2_SWSTART;
 }
 
-void adc_on_tick(void) {
-  uint32_t now = board_tick_count();
-  if (converting && now - burst_started < ADC_BURST_TIMEOUT_TICKS) return;
+void adc_on_tick(uint32_t tick) {
+  tick_count = tick;
+  if (converting && tick - burst_started < ADC_BURST_TIMEOUT_TICKS) return;
   /* Idle, or a lost end-of-conversion: (re)start the burst at the current step. */
-  burst_started = now;
+  burst_started = tick;
   converting = true;
   convert(steps[step].channel);
 }
@@ -100,7 +109,7 @@ static void on_conversion(void) {
   if (!(ADC1->SR & ADC_SR_EOC)) return;
   const adc_step_t *done = &steps[step];
   samples[done->sample] = (uint16_t)(ADC1->DR & ADC_DR_DATA_MASK); /* reading DR clears EOC */
-  sample_tick[done->sample] = board_tick_count();
+  sample_tick[done->sample] = tick_count;
   sample_seen[done->sample] = true;
   step = (step + 1u) % STEP_COUNT;
   if (done->last_in_burst) {
@@ -119,7 +128,7 @@ void ADC1_2_IRQHandler(void) {
 
 bool board_adc_read(board_adc_t channel, uint16_t *raw12) {
   if ((unsigned)channel >= BOARD_ADC_COUNT || !sample_seen[channel]) return false;
-  if (board_tick_count() - sample_tick[channel] > ADC_FRESH_TICKS) return false;
+  if (tick_count - sample_tick[channel] > ADC_FRESH_TICKS) return false;
   *raw12 = samples[channel];
   return true;
 }

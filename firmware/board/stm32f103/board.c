@@ -1,34 +1,27 @@
-/* board.h for the CM-530 (STM32F103RE): start-up, the SysTick control tick, LEDs, buttons, the
- * independent watchdog. The UARTs are in uart.c, the ADC in adc.c, the flash banks in flash.c and the
- * clock tree in clock.c. */
+/* board.h for the CM-530 (STM32F103RE), the top of the board: board_init brings up the clock tree,
+ * the drivers and the watchdog; this file also runs the SysTick control tick, the LEDs, buttons and
+ * buzzer. The drivers (clock.c, uart.c, adc.c, flash.c) implement the rest of board.h; they and this
+ * file build on the leaf helpers (gpio, nvic, irq_time, wait, status), and nothing calls back up. */
 #include "board.h"
 
-#include "board_internal.h"
+#include "adc.h"
+#include "clock.h"
+#include "cm530.h"
+#include "flash.h"
+#include "gpio.h"
+#include "irq_time.h"
+#include "nvic.h"
+#include "status.h"
+#include "uart.h"
+#include "wait.h"
 
-/* ---- Status ------------------------------------------------------------------------------------- */
+/* The handlers of this file; startup.c's vector table holds weak defaults for every other. */
+void NMI_Handler(void);
+void SysTick_Handler(void);
 
-static volatile uint32_t status_bits;
+uint32_t board_status(void) { return status_read(); }
 
-void board_raise_status(uint32_t bits) {
-  uint32_t primask = cpu_irq_save();
-  status_bits |= bits;
-  cpu_irq_restore(primask);
-}
-
-uint32_t board_status(void) { return status_bits; }
-
-/* ---- GPIO and NVIC helpers ---------------------------------------------------------------------- */
-
-void gpio_configure(gpio_t *port, uint32_t pin, uint32_t cnf_mode) {
-  volatile uint32_t *cr = pin < GPIO_PINS_PER_CR ? &port->CRL : &port->CRH;
-  uint32_t shift = (pin % GPIO_PINS_PER_CR) * GPIO_CR_FIELD_BITS;
-  *cr = (*cr & ~(GPIO_CR_FIELD_MASK << shift)) | (cnf_mode << shift);
-}
-
-void nvic_enable(enum stm32f103_irq irq, uint32_t level) {
-  NVIC->IPR[irq] = NVIC_PRIORITY(level);
-  NVIC->ISER[(uint32_t)irq / NVIC_IRQS_PER_REG] = 1u << ((uint32_t)irq % NVIC_IRQS_PER_REG);
-}
+uint32_t board_irq_cycles(void) { return irq_time_total(); }
 
 /* ---- LEDs and buttons --------------------------------------------------------------------------- */
 
@@ -100,34 +93,10 @@ static uint32_t cycles_per_us;  /* HCLK in MHz: 72, 64 or 8, all whole numbers *
 static uint32_t micros_base;    /* board_micros at the last tick (re)start */
 static uint32_t micros_base_ticks;
 
-uint32_t board_tick_count(void) { return tick_count; }
-
-uint32_t board_hclk_hz(void) { return cycles_per_us * HZ_PER_MHZ; }
-
-static volatile uint32_t irq_cycles; /* board_irq_cycles */
-
-irq_time_t irq_time_begin(void) {
-  irq_time_t begin = {STK->VAL, irq_cycles};
-  return begin;
-}
-
-void irq_time_end(irq_time_t begin) {
-  /* Masked, so that no handler preempts between reading the counter and storing the total. */
-  uint32_t primask = cpu_irq_save();
-  const uint32_t val = STK->VAL;
-  /* SysTick counts down and reloads LOAD: a handler is far shorter than a tick, so it wraps once at
-   * most. */
-  const uint32_t elapsed = begin.systick_val >= val ? begin.systick_val - val : begin.systick_val + STK->LOAD + 1u - val;
-  irq_cycles = begin.total + elapsed;
-  cpu_irq_restore(primask);
-}
-
-uint32_t board_irq_cycles(void) { return irq_cycles; }
-
 void SysTick_Handler(void) {
   const irq_time_t begin = irq_time_begin();
   tick_count = tick_count + 1u;
-  adc_on_tick();
+  adc_on_tick(tick_count);
   irq_time_end(begin);
 }
 
@@ -207,8 +176,8 @@ static void watchdog_start(uint32_t cpu_hz) {
   IWDG->KR = IWDG_KR_KEY_ENABLE;
   IWDG->PR = IWDG_PR_DIV64;
   IWDG->RLR = IWDG_RELOAD;
-  (void)board_wait_flag(&IWDG->SR, IWDG_SR_PVU | IWDG_SR_RVU, 0u,
-                        POLL_LOOPS(IWDG_UPDATE_TIMEOUT_US, cpu_hz < HZ_PER_MHZ ? HZ_PER_MHZ : cpu_hz));
+  (void)wait_flag(&IWDG->SR, IWDG_SR_PVU | IWDG_SR_RVU, 0u,
+                        WAIT_LOOPS(IWDG_UPDATE_TIMEOUT_US, cpu_hz < HZ_PER_MHZ ? HZ_PER_MHZ : cpu_hz));
   IWDG->KR = IWDG_KR_KEY_RELOAD;
 }
 
@@ -220,7 +189,7 @@ void board_watchdog_kick(void) { IWDG->KR = IWDG_KR_KEY_RELOAD; }
 void NMI_Handler(void) {
   if (RCC->CIR & RCC_CIR_CSSF) {
     RCC->CIR = RCC_CIR_CSSC;
-    board_raise_status(BOARD_STATUS_HSE_LOST);
+    status_raise(BOARD_STATUS_HSE_LOST);
   }
 }
 
@@ -266,8 +235,8 @@ void board_init(void) {
   clock_tree_t tree;
   clock_setup(&tree);
   cycles_per_us = tree.hclk_hz / HZ_PER_MHZ;
-  board_raise_status(tree.status);
-  if (RCC->CSR & RCC_CSR_IWDGRSTF) board_raise_status(BOARD_STATUS_WATCHDOG_RESET);
+  status_raise(tree.status);
+  if (RCC->CSR & RCC_CSR_IWDGRSTF) status_raise(BOARD_STATUS_WATCHDOG_RESET);
   RCC->CSR |= RCC_CSR_RMVF; /* clear the reset flags for the next boot */
 
   /* Divide by zero traps instead of quietly giving 0. */
@@ -287,6 +256,7 @@ void board_init(void) {
   buzzer_setup(&tree);
   uart_setup(&tree);
   adc_setup();
+  flash_setup(&tree);
   (void)board_tick_start(BOARD_TICK_US_MAX); /* so board_micros runs; the core sets its own period */
   watchdog_start(tree.hclk_hz);
   cpu_irq_enable(); /* masked since reset (startup.c) */

@@ -6,8 +6,13 @@
  *   PLL does not lock        -> HSI 8 MHz straight (the board runs, but 1 Mbps is out of reach).
  * Both are recorded in the status word. QEMU's stm32vldiscovery has no RCC (every flag reads 0), so
  * there the firmware takes both fallbacks and runs believing it is on HSI at 8 MHz. */
+#include "clock.h"
+
+#include <stdbool.h>
+
 #include "board.h"
-#include "board_internal.h"
+#include "cm530.h"
+#include "wait.h"
 
 #define HSI_READY_TIMEOUT_US 1000u   /* datasheet tSU(HSI): a few microseconds */
 #define SWITCH_TIMEOUT_US 1000u      /* a SYSCLK switch takes a few cycles of both clocks */
@@ -18,12 +23,6 @@ _Static_assert(CM530_HSE_HZ * CM530_PLL_MUL_HSE == CM530_SYSCLK_MAX_HZ, "8 MHz x
 _Static_assert(CM530_HSI_HZ / 2u * CM530_PLL_MUL_HSI <= CM530_SYSCLK_MAX_HZ, "the HSI path stays in spec");
 _Static_assert(CM530_SYSCLK_MAX_HZ / 2u <= CM530_PCLK1_MAX_HZ, "APB1 = AHB/2 stays within 36 MHz");
 
-bool board_wait_flag(const volatile uint32_t *reg, uint32_t mask, uint32_t expected, uint32_t loops) {
-  for (uint32_t i = 0; i < loops; ++i)
-    if ((*reg & mask) == expected) return true;
-  return false;
-}
-
 void clock_setup(clock_tree_t *tree) {
   uint32_t status = 0;
 
@@ -31,18 +30,18 @@ void clock_setup(clock_tree_t *tree) {
    * only be turned off while it is not SYSCLK, so first fall back to HSI. Until then the CPU may be at
    * up to 72 MHz, so these two timeouts are counted at that speed. */
   RCC->CR |= RCC_CR_HSION;
-  (void)board_wait_flag(&RCC->CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, POLL_LOOPS(HSI_READY_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
+  (void)wait_flag(&RCC->CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, WAIT_LOOPS(HSI_READY_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
   RCC->CFGR = (RCC->CFGR & ~RCC_CFGR_SW_MASK) | RCC_CFGR_SW_HSI;
-  bool on_hsi = board_wait_flag(&RCC->CFGR, RCC_CFGR_SWS_MASK, RCC_CFGR_SWS_HSI,
-                                POLL_LOOPS(SWITCH_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
+  bool on_hsi =
+      wait_flag(&RCC->CFGR, RCC_CFGR_SWS_MASK, RCC_CFGR_SWS_HSI, WAIT_LOOPS(SWITCH_TIMEOUT_US, CM530_SYSCLK_MAX_HZ));
   /* Timeouts are counted in loop iterations, so they need an upper bound on the CPU clock: 8 MHz once
    * the switch is confirmed, else the fastest the chip may still be running. Never shorter than stated. */
   const uint32_t cpu_hz_max = on_hsi ? CM530_HSI_HZ : CM530_SYSCLK_MAX_HZ;
   RCC->CR &= ~(RCC_CR_PLLON | RCC_CR_CSSON);
-  (void)board_wait_flag(&RCC->CR, RCC_CR_PLLRDY, 0u, POLL_LOOPS(PLL_READY_TIMEOUT_US, cpu_hz_max));
+  (void)wait_flag(&RCC->CR, RCC_CR_PLLRDY, 0u, WAIT_LOOPS(PLL_READY_TIMEOUT_US, cpu_hz_max));
 
   RCC->CR = (RCC->CR & ~RCC_CR_HSEBYP) | RCC_CR_HSEON;
-  bool hse = board_wait_flag(&RCC->CR, RCC_CR_HSERDY, RCC_CR_HSERDY, POLL_LOOPS(HSE_READY_TIMEOUT_US, cpu_hz_max));
+  bool hse = wait_flag(&RCC->CR, RCC_CR_HSERDY, RCC_CR_HSERDY, WAIT_LOOPS(HSE_READY_TIMEOUT_US, cpu_hz_max));
   if (!hse) {
     RCC->CR &= ~RCC_CR_HSEON; /* a crystal that starts late must not surprise the PLL later */
     status |= BOARD_STATUS_HSE_FAILED;
@@ -60,10 +59,10 @@ void clock_setup(clock_tree_t *tree) {
   RCC->CFGR = cfgr;
 
   RCC->CR |= RCC_CR_PLLON;
-  bool pll = board_wait_flag(&RCC->CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, POLL_LOOPS(PLL_READY_TIMEOUT_US, cpu_hz_max));
+  bool pll = wait_flag(&RCC->CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, WAIT_LOOPS(PLL_READY_TIMEOUT_US, cpu_hz_max));
   if (pll) {
     RCC->CFGR = (RCC->CFGR & ~RCC_CFGR_SW_MASK) | RCC_CFGR_SW_PLL;
-    pll = board_wait_flag(&RCC->CFGR, RCC_CFGR_SWS_MASK, RCC_CFGR_SWS_PLL, POLL_LOOPS(SWITCH_TIMEOUT_US, cpu_hz_max));
+    pll = wait_flag(&RCC->CFGR, RCC_CFGR_SWS_MASK, RCC_CFGR_SWS_PLL, WAIT_LOOPS(SWITCH_TIMEOUT_US, cpu_hz_max));
     if (!pll) RCC->CFGR = (RCC->CFGR & ~RCC_CFGR_SW_MASK) | RCC_CFGR_SW_HSI; /* undo before PLL off */
   }
   if (!pll) {

@@ -7,11 +7,13 @@
  * then the computed address against the banks' region from the linker script. The code runs from the
  * same flash, so the CPU stalls on instruction fetch while the controller is busy; that is why the core
  * never writes flash while walking. */
-#include "board.h"
+#include "flash.h"
 
 #include <stdint.h>
 
-#include "board_internal.h"
+#include "board.h"
+#include "cm530.h"
+#include "wait.h"
 
 /* Datasheet (STM32F103xC/D/E, table "Flash memory characteristics"): t_prog 40..70 us, t_ERASE
  * 20..40 ms. The timeouts allow more than twice the maximum, and stay well under the watchdog's 0.5 s. */
@@ -19,6 +21,11 @@
 #define FLASH_ERASE_TIMEOUT_US 100000u
 #define FLASH_SR_ERRORS (FLASH_SR_PGERR | FLASH_SR_WRPRTERR)
 #define HSI_READY_TIMEOUT_US 1000u /* datasheet t_SU(HSI): a few microseconds */
+
+/* The AHB (CPU) clock, for timeouts counted in poll loops. */
+static uint32_t hclk_hz;
+
+void flash_setup(const clock_tree_t *tree) { hclk_hz = tree->hclk_hz; }
 
 /* Placed by cm530_app.ld: the two banks, back to back, after the code region. */
 extern const uint8_t gait_bank0_base[];
@@ -54,7 +61,7 @@ static bool flash_unlock(void) {
 /* Waits for the operation selected by `mode` (FLASH_CR_PG or FLASH_CR_PER) to end, then ends the mode
  * and locks. */
 static board_flash_result_t flash_finish(uint32_t mode, uint32_t timeout_us) {
-  bool idle = board_wait_flag(&FLASH->SR, FLASH_SR_BSY, 0u, POLL_LOOPS(timeout_us, board_hclk_hz()));
+  bool idle = wait_flag(&FLASH->SR, FLASH_SR_BSY, 0u, WAIT_LOOPS(timeout_us, hclk_hz));
   uint32_t sr = FLASH->SR;
   FLASH->SR = FLASH_SR_EOP | FLASH_SR_ERRORS; /* write 1 to clear */
   FLASH->CR &= ~mode;
@@ -71,10 +78,10 @@ static board_flash_result_t flash_start(void) {
    * on; this only matters if something turned it off). */
   if (!(RCC->CR & RCC_CR_HSIRDY)) {
     RCC->CR |= RCC_CR_HSION;
-    if (!board_wait_flag(&RCC->CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, POLL_LOOPS(HSI_READY_TIMEOUT_US, board_hclk_hz())))
+    if (!wait_flag(&RCC->CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, WAIT_LOOPS(HSI_READY_TIMEOUT_US, hclk_hz)))
       return BOARD_FLASH_ERR_TIMEOUT;
   }
-  if (!board_wait_flag(&FLASH->SR, FLASH_SR_BSY, 0u, POLL_LOOPS(FLASH_ERASE_TIMEOUT_US, board_hclk_hz())))
+  if (!wait_flag(&FLASH->SR, FLASH_SR_BSY, 0u, WAIT_LOOPS(FLASH_ERASE_TIMEOUT_US, hclk_hz)))
     return BOARD_FLASH_ERR_TIMEOUT;
   FLASH->SR = FLASH_SR_EOP | FLASH_SR_ERRORS;
   if (!flash_unlock()) return BOARD_FLASH_ERR_LOCKED;

@@ -10,10 +10,16 @@
  * before the core sleeps. On the CM-530 that pass finds little or nothing to do, since the interrupts
  * have done it; it exists because QEMU 7.2's USART model raises only RXNE interrupts (TXE and TC came
  * in QEMU 8.2), and with it the unmodified firmware still streams there, one packet per tick. */
+#include "uart.h"
+
 #include <stddef.h>
 
 #include "board.h"
-#include "board_internal.h"
+#include "cm530.h"
+#include "gpio.h"
+#include "irq_time.h"
+#include "nvic.h"
+#include "status.h"
 #include "gait/dxl.h"
 #include "ring.h"
 
@@ -49,7 +55,7 @@ static uint32_t usart_brr(uint32_t pclk_hz, uint32_t baud) {
   if (brr > USART_BRR_MAX) brr = USART_BRR_MAX;
   uint64_t actual_x_brr = pclk_hz, nominal_x_brr = (uint64_t)baud * brr;
   uint64_t error = actual_x_brr > nominal_x_brr ? actual_x_brr - nominal_x_brr : nominal_x_brr - actual_x_brr;
-  if (error * PERCENT > nominal_x_brr * BAUD_TOLERANCE_PERCENT) board_raise_status(BOARD_STATUS_BAUD_INEXACT);
+  if (error * PERCENT > nominal_x_brr * BAUD_TOLERANCE_PERCENT) status_raise(BOARD_STATUS_BAUD_INEXACT);
   return brr;
 }
 
@@ -92,9 +98,9 @@ void uart_setup(const clock_tree_t *tree) {
 static void usart_receive(usart_t *usart, uint32_t sr, ring_t *ring, uint32_t lost_status) {
   if (!(sr & (USART_SR_RXNE | USART_SR_ORE))) return;
   uint8_t byte = (uint8_t)(usart->DR & USART_DATA_BYTE_MASK);
-  if (sr & USART_SR_ORE) board_raise_status(lost_status);
-  if (sr & (USART_SR_FE | USART_SR_NE)) board_raise_status(BOARD_STATUS_UART_ERROR);
-  if (!ring_push(ring, byte)) board_raise_status(lost_status);
+  if (sr & USART_SR_ORE) status_raise(lost_status);
+  if (sr & (USART_SR_FE | USART_SR_NE)) status_raise(BOARD_STATUS_UART_ERROR);
+  if (!ring_push(ring, byte)) status_raise(lost_status);
 }
 
 /* One step of the Dynamixel transmit state machine: feed the next byte on TXE, or, once the last byte
