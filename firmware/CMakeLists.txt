@@ -34,10 +34,10 @@ if(GAIT_TARGET STREQUAL "stm32f103")
   set(board_sources startup.c board.c clock.c uart.c adc.c flash.c gpio.c nvic.c irq_time.c wait.c status.c)
   list(TRANSFORM board_sources PREPEND board/stm32f103/)
   add_executable(gait_firmware
-    ${GAIT_FW_CORE_SOURCES} core/main.c
+    ${GAIT_FW_CORE_SOURCES} core/main.c robot/bioloid.c
     ${board_sources} "${CMAKE_CURRENT_BINARY_DIR}/gait_table.S")
   set_target_properties(gait_firmware PROPERTIES SUFFIX ".elf" C_EXTENSIONS OFF LINK_DEPENDS "${board_dir}/cm530_app.ld")
-  target_include_directories(gait_firmware PRIVATE core board "${board_dir}")
+  target_include_directories(gait_firmware PRIVATE core board robot "${board_dir}")
   target_link_libraries(gait_firmware PRIVATE gait_shared)
   target_compile_definitions(gait_firmware PRIVATE "GAIT_FW_AUTOSTART=$<BOOL:${GAIT_FW_AUTOSTART}>")
   target_compile_options(gait_firmware PRIVATE $<$<COMPILE_LANGUAGE:C>:${GAIT_FW_WARNINGS}>)
@@ -77,7 +77,14 @@ target_link_libraries(gait_firmware_core PUBLIC gait_shared)
 set_target_properties(gait_firmware_core PROPERTIES C_EXTENSIONS OFF)
 target_compile_options(gait_firmware_core PRIVATE ${GAIT_FW_WARNINGS})
 
+# The robot the firmware drives (robot/): what the entry points pass to the core.
+add_library(gait_firmware_bioloid STATIC robot/bioloid.c)
+target_include_directories(gait_firmware_bioloid PUBLIC robot)
+target_link_libraries(gait_firmware_bioloid PUBLIC gait_firmware_core)
+set_target_properties(gait_firmware_bioloid PROPERTIES C_EXTENSIONS OFF)
+target_compile_options(gait_firmware_bioloid PRIVATE ${GAIT_FW_WARNINGS})
+
 add_executable(gaitfw-posix board/posix/main_posix.c)
-target_link_libraries(gaitfw-posix PRIVATE gait_firmware_core)
+target_link_libraries(gaitfw-posix PRIVATE gait_firmware_bioloid)
 set_target_properties(gaitfw-posix PROPERTIES C_EXTENSIONS OFF)
 target_compile_options(gaitfw-posix PRIVATE ${GAIT_FW_WARNINGS})

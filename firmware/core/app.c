@@ -52,22 +52,6 @@ GAIT_STATIC_ASSERT(sizeof state_names / sizeof state_names[0] == APP_STATE_COUNT
 #define US_PER_S 1000000u
 #define TORQUE_OFF 0u
 
-/* The crouch, as offsets (servo units) from the table's first key for the Bioloid Premium's leg pitch
- * joints, by Dynamixel ID as in the ROBOTIS assembly: 11/12 hip pitch, 13/14 knee, 15/16 ankle pitch,
- * odd IDs on the right, even on the left. The sides are mirror images, so their signs are opposite; the
- * knee bends twice as far as hip and ankle, which keeps the trunk over the feet. The signs follow the
- * mirror convention and are UNCONFIRMED on the robot (the simulated bus has no geometry). Other joints
- * go to their first-key position. */
-#define CROUCH_KNEE_UNITS 120
-#define CROUCH_HIP_UNITS (CROUCH_KNEE_UNITS / 2)
-static const struct {
-  uint8_t id;
-  int16_t offset;
-} crouch_offsets[] = {
-    {11, -CROUCH_HIP_UNITS}, {12, CROUCH_HIP_UNITS},  {13, CROUCH_KNEE_UNITS},
-    {14, -CROUCH_KNEE_UNITS}, {15, CROUCH_HIP_UNITS}, {16, -CROUCH_HIP_UNITS},
-};
-
 app_state_t app_next_state(app_state_t state, app_event_t event) {
   if ((unsigned)state >= APP_STATE_COUNT || (unsigned)event >= APP_EVENT_COUNT) return APP_STATE_SAFE;
   return (app_state_t)transitions[state][event];
@@ -147,9 +131,9 @@ static void ready_plan(app_t *app) {
   app->posed = ramp_done(&app->ramp);
 }
 
-static int16_t crouch_offset(uint8_t id) {
-  for (size_t i = 0; i < sizeof crouch_offsets / sizeof crouch_offsets[0]; ++i)
-    if (crouch_offsets[i].id == id) return crouch_offsets[i].offset;
+static int16_t crouch_offset(const app_crouch_t *crouch, uint8_t dxl_id) {
+  for (uint8_t i = 0; i < crouch->count; ++i)
+    if (crouch->joints[i].dxl_id == dxl_id) return crouch->joints[i].offset;
   return 0;
 }
 
@@ -163,7 +147,7 @@ static void crouch_plan(app_t *app) {
     if (app->goal_known) from = app->goal[j];
     else if (app->monitor.known[j]) from = app->monitor.present[j];
     else continue;
-    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(app->player.table.dxl_id[j]);
+    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(&app->config.crouch, app->player.table.dxl_id[j]);
     r->joint[r->count] = j;
     r->from[r->count] = from;
     r->to[r->count] = (uint16_t)(to < 0 ? 0 : to > (int32_t)AX12A_POSITION_MAX ? (int32_t)AX12A_POSITION_MAX : to);
@@ -272,17 +256,17 @@ static bool may_write_flash(const app_t *app) {
   return app->state == APP_STATE_READY || app->state == APP_STATE_SAFE;
 }
 
-bank_upload_status_t app_upload_begin(app_t *app) {
+static bank_upload_status_t upload_begin(app_t *app) {
   if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
   return bank_upload_begin(&app->bank);
 }
 
-bank_upload_status_t app_upload_chunk(app_t *app, const uint8_t *data, size_t length) {
+static bank_upload_status_t upload_chunk(app_t *app, const uint8_t *data, size_t length) {
   if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
   return bank_upload_chunk(&app->bank, data, length);
 }
 
-bank_upload_status_t app_upload_commit(app_t *app) {
+static bank_upload_status_t upload_commit(app_t *app) {
   if (!may_write_flash(app)) return BANK_UPLOAD_ERR_STATE;
   bank_upload_status_t status = bank_upload_commit(&app->bank);
   if (status != BANK_UPLOAD_COMMITTED) return status;
@@ -302,12 +286,83 @@ void app_request_walk(app_t *app) { app->walk_request = true; }
 
 void app_request_stop(app_t *app) { app->stop_request = true; }
 
-void app_request_fallback(app_t *app) { app->fallback_request = true; }
-
-bool app_request_clear(app_t *app) {
+static bool request_clear(app_t *app) {
   if (app->state == APP_STATE_FALLBACK) return false;
   app->clear_request = true;
   return true;
+}
+
+/* All of the gains or, if one is out of range, none of them. */
+static bool set_gains(balance_t *balance, const app_command_t *command) {
+  if (command->first + command->count > BALANCE_GROUPS) return false;
+  for (uint8_t i = 0; i < command->count; ++i)
+    if (command->gain[i] > BALANCE_GAIN_MAX || command->gain[i] < -BALANCE_GAIN_MAX) return false;
+  for (uint8_t i = 0; i < command->count; ++i) balance->gain[command->first + i] = command->gain[i];
+  return true;
+}
+
+bool app_command(app_t *app, const app_command_t *command) {
+  switch (command->kind) {
+    case APP_COMMAND_NONE: return true;
+    case APP_COMMAND_WALK: app_request_walk(app); return true;
+    case APP_COMMAND_STOP: app_request_stop(app); return true;
+    case APP_COMMAND_UPLOAD_BEGIN: return upload_begin(app) == BANK_UPLOAD_STAGING;
+    case APP_COMMAND_UPLOAD_CHUNK: return upload_chunk(app, command->data, command->length) == BANK_UPLOAD_STAGING;
+    case APP_COMMAND_UPLOAD_COMMIT: return upload_commit(app) == BANK_UPLOAD_COMMITTED;
+    case APP_COMMAND_CLEAR_FAULTS: return request_clear(app);
+    case APP_COMMAND_FALLBACK: app->fallback_request = true; return true;
+    case APP_COMMAND_SET_GAINS: return set_gains(&app->balance, command);
+  }
+  return false;
+}
+
+/* The active table's CRC-32 field, read little-endian as the table stores it; 0 without a table. */
+static uint32_t table_crc(const gt_table_t *table) {
+  if (table->image == NULL) return 0u;
+  const uint8_t *crc = table->image + GT_OFF_CRC32;
+  return (uint32_t)dxl_word(crc[0], crc[1]) | (uint32_t)dxl_word(crc[2], crc[3]) << 16;
+}
+
+void app_status(const app_t *app, app_status_t *status) {
+  const bool centred = app->gyro.status == GYRO_OK;
+  status->state = (uint8_t)app->state;
+  status->faults = app->faults;
+  status->board_status = app->board_status;
+  status->table_status = app->table_status;
+  status->joint_count = app->player.table.joint_count;
+  status->tick_us = app->tick_us;
+  status->table_crc = table_crc(&app->player.table);
+  status->stats = app->stats;
+  status->fault_log = app->fault_log;
+  status->gyro_status = app->gyro.status;
+  status->gyro_centre[0] = centred ? app->gyro.centre[0] : 0u;
+  status->gyro_centre[1] = centred ? app->gyro.centre[1] : 0u;
+  status->active_bank = app->bank.active;
+  status->upload_status = app->bank.upload;
+  status->bank_sequence = app->bank.sequence;
+  status->upload_bytes = app->bank.staged_bytes;
+  status->upload_table_status = app->bank.staged_table_status;
+  status->upload_flash_error = app->bank.flash_error;
+  status->servo_voltage_dv = app->monitor.voltage_dv;
+  status->roll_tilt_ddeg = monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_ROLL);
+  status->pitch_tilt_ddeg = monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_PITCH);
+  status->servo_replies = app->monitor.replies;
+  memcpy(status->balance_gain, app->balance.gain, sizeof status->balance_gain);
+}
+
+/* Serves the PC link: every request that has arrived, each command carried out before its reply, up to
+ * one that the tick must act on before anything behind it is answered (controller.h). The status is
+ * filled only when there is something to answer, and again after each command. */
+static void serve_pc(app_t *app) {
+  if (!controller_receive(&app->controller)) return;
+  app_status_t status;
+  app_command_t command;
+  app_status(app, &status);
+  while (controller_poll(&app->controller, &status, &command)) {
+    const bool done = app_command(app, &command);
+    app_status(app, &status);
+    if (!controller_answer(&app->controller, done)) return;
+  }
 }
 
 static void poll_buttons(app_t *app) {
@@ -453,8 +508,8 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
 
   poll_buttons(app);
   drain_bus(app);
-  const uint32_t pc_packets = app->controller.packets;
-  controller_poll(&app->controller, app);
+  const uint32_t pc_packets = controller_packets(&app->controller);
+  serve_pc(app);
 
   if (app->clear_request) {
     app->clear_request = false;
@@ -500,7 +555,7 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
   app->stats.tick_cycles_last = cost;
   if (cost > app->stats.tick_cycles_max) app->stats.tick_cycles_max = cost;
   const bool walking = app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING;
-  if (walking && before == app->state && app->controller.packets == pc_packets) {
+  if (walking && before == app->state && controller_packets(&app->controller) == pc_packets) {
     if (cost > app->stats.tick_cycles_walk_max) app->stats.tick_cycles_walk_max = cost;
     if (work > app->stats.tick_work_cycles_walk_max) app->stats.tick_work_cycles_walk_max = work;
     if (irq > app->stats.tick_irq_cycles_walk_max) app->stats.tick_irq_cycles_walk_max = irq;

@@ -26,6 +26,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "app_command.h"
 #include "balance.h"
 #include "bank.h"
 #include "controller.h"
@@ -95,6 +96,20 @@ enum app_fault_bit {
  * (BOARD_STATUS_DXL_RX_LOST). */
 #define APP_DXL_RX_BYTES_PER_TICK (2u * MONITOR_REPLY_BYTES)
 
+/* A joint's offset in servo units, found by its Dynamixel ID. */
+typedef struct {
+  uint8_t dxl_id;
+  int16_t offset;
+} app_joint_offset_t;
+
+/* The fallback's crouch, as offsets from the table's first key: the robot's to know (the firmware's
+ * entry point passes them in), not the core's. A joint without an offset goes to its first-key
+ * position. */
+typedef struct {
+  const app_joint_offset_t *joints;
+  uint8_t count;
+} app_crouch_t;
+
 typedef struct {
   bool autostart;       /* request WALK right after boot, without waiting for START */
   uint16_t gyro_samples; /* gyro calibration samples per axis (GYRO_SAMPLES_DEFAULT); 0 skips it */
@@ -102,16 +117,8 @@ typedef struct {
    * file, no --dxl) turns it off: then READY cannot read where the joints are and starts from the
    * table's first key, and no servo cause can be raised. The CM-530 image always polls. */
   bool servo_poll;
+  app_crouch_t crouch;
 } app_config_t;
-
-/* The fault log: every fallback cause since the last clear, and when the first came. */
-typedef struct {
-  uint32_t causes;     /* FALLBACK_* */
-  uint32_t tick;       /* stats.ticks when the first cause came */
-  uint8_t state;       /* the app state it interrupted */
-  uint8_t servo_id;    /* the first servo cause's servo, 0 if none */
-  uint8_t servo_error; /* its status error byte */
-} app_fault_log_t;
 
 /* FALLBACK's steps, one packet each (the crouch takes as many ticks as its speed needs). */
 typedef enum {
@@ -129,29 +136,6 @@ typedef struct {
   uint32_t step;
   uint32_t steps; /* 0: nothing to move */
 } app_ramp_t;
-
-typedef struct {
-  uint32_t ticks;         /* control ticks since boot, missed ones included */
-  uint32_t missed_ticks;  /* ticks that passed while the previous tick was still running */
-  uint32_t frames;        /* SYNC_WRITE frames handed to the bus */
-  uint32_t tx_busy;       /* frames dropped because the bus was still sending the previous one */
-  uint32_t walks_refused; /* walk requests turned down */
-  uint32_t dxl_rx_bytes;  /* bytes that came back on the bus */
-  uint32_t dxl_rx_packets;
-  uint32_t dxl_rx_bad; /* packets with a bad checksum or length */
-  uint32_t tick_cycles_last; /* cost of the last app_tick in board_cycles() units */
-  uint32_t tick_cycles_max;  /* the most expensive one since boot */
-  uint32_t fallbacks;        /* times FALLBACK was entered */
-  /* The most expensive walking tick (WALK or STOPPING) that answered no PC request, as elapsed time:
-   * the gait's own cost (interpolation, balance, packet, status poll) and any interrupt handler that
-   * ran during it. */
-  uint32_t tick_cycles_walk_max;
-  /* Over the same ticks, the most costly one's own work, the handlers that ran during it taken out
-   * (board_irq_cycles): the cost the 3000-instruction budget is about; and, reported beside it, the
-   * most handler time inside one such tick. The two maxima can come from different ticks. */
-  uint32_t tick_work_cycles_walk_max;
-  uint32_t tick_irq_cycles_walk_max;
-} app_stats_t;
 
 typedef struct app {
   app_state_t state;
@@ -196,17 +180,16 @@ void app_tick(app_t *app, uint32_t ticks_elapsed);
 /* Requests walking or stopping; acted on at the next tick. */
 void app_request_walk(app_t *app);
 void app_request_stop(app_t *app);
-/* Requests a fallback (cause FALLBACK_COMMAND) at the next tick. */
-void app_request_fallback(app_t *app);
-/* Clears the fault log at the next tick; false, and nothing is cleared, during FALLBACK (the sequence
- * finishes first). From SAFE this goes back to BOOT. */
-bool app_request_clear(app_t *app);
-/* Table upload through the controller protocol (bank.h): refused (BANK_UPLOAD_ERR_STATE) unless the app
- * is READY or SAFE, because flash erases stall the CPU and the gait with it. A successful commit opens
- * the new table at once (and restarts the tick at its period); the old bank stays active on any failure. */
-bank_upload_status_t app_upload_begin(app_t *app);
-bank_upload_status_t app_upload_chunk(app_t *app, const uint8_t *data, size_t length);
-bank_upload_status_t app_upload_commit(app_t *app);
+/* Carries out a command from a front end (app_command.h); false if it is refused. WALK, STOP, FALLBACK
+ * and CLEAR_FAULTS are requests the tick acts on after serving the PC link (app_request_walk); a clear
+ * is refused during FALLBACK (the sequence finishes first) and from SAFE goes back to BOOT. Uploads
+ * (bank.h) are refused unless the app is READY or SAFE, because flash erases stall the CPU and the gait
+ * with it; a step that does not do what it was asked is refused, and the bank's upload status says why.
+ * A successful commit opens the new table at once (and restarts the tick at its period); the old bank
+ * stays active on any failure. */
+bool app_command(app_t *app, const app_command_t *command);
+/* Fills *status with the app as it stands now, for a front end to show. */
+void app_status(const app_t *app, app_status_t *status);
 /* The state an event leads to from a state: the transition table, exposed for tests. */
 app_state_t app_next_state(app_state_t state, app_event_t event);
 /* Short upper-case name of a state, for logs. */

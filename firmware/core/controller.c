@@ -2,7 +2,6 @@
 
 #include <string.h>
 
-#include "app.h"
 #include "board.h"
 #include "gait/static_assert.h"
 
@@ -38,92 +37,87 @@ void controller_init(controller_t *controller) {
   dxl_parser_reset(&controller->parser);
 }
 
-void controller_snapshot(const app_t *app, uint8_t *table) {
-  const gt_table_t *t = &app->player.table;
+void controller_snapshot(const controller_t *c, const app_status_t *status, uint8_t *table) {
   memset(table, 0, CT_BYTES);
   put_u16(table, CT_MODEL, CT_MODEL_NUMBER);
   table[CT_VERSION] = CT_FIRMWARE_VERSION;
   table[CT_ID] = CT_CONTROLLER_ID;
-  table[CT_STATE] = (uint8_t)app->state;
+  table[CT_STATE] = status->state;
   table[CT_COMMAND] = CT_COMMAND_NONE;
-  put_u16(table, CT_FAULTS, app->faults);
-  put_u16(table, CT_BOARD_STATUS, app->board_status);
-  table[CT_TABLE_STATUS] = (uint8_t)app->table_status;
-  table[CT_JOINT_COUNT] = t->joint_count;
-  put_u16(table, CT_TICK_US, app->tick_us);
-  if (t->image != NULL) memcpy(&table[CT_TABLE_CRC], t->image + GT_OFF_CRC32, sizeof(uint32_t)); /* both LE */
-  put_u32(table, CT_TICKS, app->stats.ticks);
-  put_u32(table, CT_MISSED_TICKS, app->stats.missed_ticks);
-  put_u32(table, CT_FRAMES, app->stats.frames);
-  put_u32(table, CT_TICK_CYCLES_LAST, app->stats.tick_cycles_last);
-  put_u32(table, CT_TICK_CYCLES_MAX, app->stats.tick_cycles_max);
+  put_u16(table, CT_FAULTS, status->faults);
+  put_u16(table, CT_BOARD_STATUS, status->board_status);
+  table[CT_TABLE_STATUS] = (uint8_t)status->table_status;
+  table[CT_JOINT_COUNT] = status->joint_count;
+  put_u16(table, CT_TICK_US, status->tick_us);
+  put_u32(table, CT_TABLE_CRC, status->table_crc);
+  put_u32(table, CT_TICKS, status->stats.ticks);
+  put_u32(table, CT_MISSED_TICKS, status->stats.missed_ticks);
+  put_u32(table, CT_FRAMES, status->stats.frames);
+  put_u32(table, CT_TICK_CYCLES_LAST, status->stats.tick_cycles_last);
+  put_u32(table, CT_TICK_CYCLES_MAX, status->stats.tick_cycles_max);
   put_u16(table, CT_GYRO_X_RAW, adc_or_none(BOARD_ADC_GYRO_X));
   put_u16(table, CT_GYRO_Y_RAW, adc_or_none(BOARD_ADC_GYRO_Y));
   put_u16(table, CT_BATTERY_RAW, adc_or_none(BOARD_ADC_BATTERY));
-  put_u32(table, CT_PC_PACKETS, app->controller.packets);
-  put_u32(table, CT_PC_BAD, app->controller.bad_packets);
-  table[CT_GYRO_STATUS] = (uint8_t)app->gyro.status;
-  const bool centred = app->gyro.status == GYRO_OK;
-  put_u16(table, CT_GYRO_X_CENTRE, centred ? app->gyro.centre[0] : 0u);
-  put_u16(table, CT_GYRO_Y_CENTRE, centred ? app->gyro.centre[1] : 0u);
-  table[CT_ACTIVE_BANK] = app->bank.active;
-  table[CT_UPLOAD_STATUS] = (uint8_t)app->bank.upload;
-  put_u32(table, CT_BANK_SEQUENCE, app->bank.sequence);
-  put_u16(table, CT_UPLOAD_BYTES, app->bank.staged_bytes);
-  table[CT_UPLOAD_TABLE_STATUS] = (uint8_t)app->bank.staged_table_status;
-  table[CT_UPLOAD_FLASH_ERROR] = (uint8_t)app->bank.flash_error;
-  put_u16(table, CT_FAULT_CAUSES, app->fault_log.causes);
-  put_u32(table, CT_FAULT_TICK, app->fault_log.tick);
-  table[CT_FAULT_STATE] = app->fault_log.state;
-  table[CT_FAULT_SERVO_ID] = app->fault_log.servo_id;
-  table[CT_FAULT_SERVO_ERROR] = app->fault_log.servo_error;
-  table[CT_SERVO_VOLTAGE] = app->monitor.voltage_dv;
-  put_u16(table, CT_GYRO_ROLL_TILT, (uint16_t)monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_ROLL));
-  put_u16(table, CT_GYRO_PITCH_TILT, (uint16_t)monitor_tilt_ddeg(&app->monitor, MONITOR_AXIS_PITCH));
-  put_u32(table, CT_SERVO_REPLIES, app->monitor.replies);
-  put_u16(table, CT_FALLBACKS, app->stats.fallbacks);
-  put_u32(table, CT_TICK_CYCLES_WALK_MAX, app->stats.tick_cycles_walk_max);
-  put_u32(table, CT_TICK_WORK_CYCLES_WALK_MAX, app->stats.tick_work_cycles_walk_max);
-  put_u32(table, CT_TICK_IRQ_CYCLES_WALK_MAX, app->stats.tick_irq_cycles_walk_max);
+  put_u32(table, CT_PC_PACKETS, c->packets);
+  put_u32(table, CT_PC_BAD, c->bad_packets);
+  table[CT_GYRO_STATUS] = (uint8_t)status->gyro_status;
+  put_u16(table, CT_GYRO_X_CENTRE, status->gyro_centre[0]);
+  put_u16(table, CT_GYRO_Y_CENTRE, status->gyro_centre[1]);
+  table[CT_ACTIVE_BANK] = status->active_bank;
+  table[CT_UPLOAD_STATUS] = (uint8_t)status->upload_status;
+  put_u32(table, CT_BANK_SEQUENCE, status->bank_sequence);
+  put_u16(table, CT_UPLOAD_BYTES, status->upload_bytes);
+  table[CT_UPLOAD_TABLE_STATUS] = (uint8_t)status->upload_table_status;
+  table[CT_UPLOAD_FLASH_ERROR] = (uint8_t)status->upload_flash_error;
+  put_u16(table, CT_FAULT_CAUSES, status->fault_log.causes);
+  put_u32(table, CT_FAULT_TICK, status->fault_log.tick);
+  table[CT_FAULT_STATE] = status->fault_log.state;
+  table[CT_FAULT_SERVO_ID] = status->fault_log.servo_id;
+  table[CT_FAULT_SERVO_ERROR] = status->fault_log.servo_error;
+  table[CT_SERVO_VOLTAGE] = status->servo_voltage_dv;
+  put_u16(table, CT_GYRO_ROLL_TILT, (uint16_t)status->roll_tilt_ddeg);
+  put_u16(table, CT_GYRO_PITCH_TILT, (uint16_t)status->pitch_tilt_ddeg);
+  put_u32(table, CT_SERVO_REPLIES, status->servo_replies);
+  put_u16(table, CT_FALLBACKS, status->stats.fallbacks);
+  put_u32(table, CT_TICK_CYCLES_WALK_MAX, status->stats.tick_cycles_walk_max);
+  put_u32(table, CT_TICK_WORK_CYCLES_WALK_MAX, status->stats.tick_work_cycles_walk_max);
+  put_u32(table, CT_TICK_IRQ_CYCLES_WALK_MAX, status->stats.tick_irq_cycles_walk_max);
   for (unsigned g = 0; g < BALANCE_GROUPS; ++g)
-    put_u16(table, CT_BALANCE_HIP_ROLL + GAIN_BYTES * g, (uint16_t)app->balance.gain[g]);
+    put_u16(table, CT_BALANCE_HIP_ROLL + GAIN_BYTES * g, (uint16_t)status->balance_gain[g]);
 }
 
-/* A WRITE of whole gains inside the balance block: every value checked before any is applied. */
-static uint8_t write_gains(app_t *app, uint8_t address, const uint8_t *data, uint8_t length) {
+/* A WRITE inside the balance block: whole gains only (the app checks their values). */
+static uint8_t decode_gains(uint8_t address, const uint8_t *data, uint8_t length, app_command_t *command) {
   const unsigned offset = (unsigned)(address - CT_BALANCE_HIP_ROLL);
   const unsigned first = offset / GAIN_BYTES, count = length / GAIN_BYTES;
   if (offset % GAIN_BYTES != 0u || length % GAIN_BYTES != 0u || first + count > BALANCE_GROUPS) return DXL_ERR_RANGE;
-  int16_t gains[BALANCE_GROUPS];
-  for (unsigned i = 0; i < count; ++i) {
-    gains[i] = (int16_t)dxl_word(data[GAIN_BYTES * i], data[GAIN_BYTES * i + 1u]);
-    if (gains[i] > BALANCE_GAIN_MAX || gains[i] < -BALANCE_GAIN_MAX) return DXL_ERR_RANGE;
-  }
-  for (unsigned i = 0; i < count; ++i) app->balance.gain[first + i] = gains[i];
+  for (unsigned i = 0; i < count; ++i) command->gain[i] = (int16_t)dxl_word(data[GAIN_BYTES * i], data[GAIN_BYTES * i + 1u]);
+  command->kind = APP_COMMAND_SET_GAINS;
+  command->first = (uint8_t)first;
+  command->count = (uint8_t)count;
   return NO_ERROR;
 }
 
-/* An upload step that did not do what it was asked is a Range error; CT_UPLOAD_STATUS says why. */
-static uint8_t upload_error(bank_upload_status_t status, bank_upload_status_t wanted) {
-  return status == wanted ? NO_ERROR : DXL_ERR_RANGE;
-}
-
-/* Applies a WRITE; all of it or, if any byte is not writable or a value is unknown, none of it. Three
- * things are writable: COMMAND, one byte; the balance gains, whole 16-bit values; and the upload window,
- * which takes a chunk of the table being staged (up to CT_UPLOAD_DATA_BYTES, from its first address). */
-static uint8_t write_table(app_t *app, uint8_t address, const uint8_t *data, uint8_t length) {
-  if (address == CT_UPLOAD_DATA && length <= CT_UPLOAD_DATA_BYTES)
-    return upload_error(app_upload_chunk(app, data, length), BANK_UPLOAD_STAGING);
-  if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX) return write_gains(app, address, data, length);
+/* Decodes a WRITE into the app command it asks for; anything else is a Range error. Three things are
+ * writable: COMMAND, one byte; the balance gains, whole 16-bit values; and the upload window, which
+ * takes a chunk of the table being staged (up to CT_UPLOAD_DATA_BYTES, from its first address). */
+static uint8_t decode_write(uint8_t address, const uint8_t *data, uint8_t length, app_command_t *command) {
+  if (address == CT_UPLOAD_DATA && length <= CT_UPLOAD_DATA_BYTES) {
+    command->kind = APP_COMMAND_UPLOAD_CHUNK;
+    command->data = data;
+    command->length = length;
+    return NO_ERROR;
+  }
+  if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX) return decode_gains(address, data, length, command);
   if (address != CT_COMMAND || length != 1u) return DXL_ERR_RANGE;
   switch (data[0]) {
-    case CT_COMMAND_NONE: return NO_ERROR;
-    case CT_COMMAND_WALK: app_request_walk(app); return NO_ERROR;
-    case CT_COMMAND_STOP: app_request_stop(app); return NO_ERROR;
-    case CT_COMMAND_UPLOAD_BEGIN: return upload_error(app_upload_begin(app), BANK_UPLOAD_STAGING);
-    case CT_COMMAND_UPLOAD_COMMIT: return upload_error(app_upload_commit(app), BANK_UPLOAD_COMMITTED);
-    case CT_COMMAND_CLEAR_FAULTS: return app_request_clear(app) ? NO_ERROR : DXL_ERR_RANGE;
-    case CT_COMMAND_FALLBACK: app_request_fallback(app); return NO_ERROR;
+    case CT_COMMAND_NONE: command->kind = APP_COMMAND_NONE; return NO_ERROR;
+    case CT_COMMAND_WALK: command->kind = APP_COMMAND_WALK; return NO_ERROR;
+    case CT_COMMAND_STOP: command->kind = APP_COMMAND_STOP; return NO_ERROR;
+    case CT_COMMAND_UPLOAD_BEGIN: command->kind = APP_COMMAND_UPLOAD_BEGIN; return NO_ERROR;
+    case CT_COMMAND_UPLOAD_COMMIT: command->kind = APP_COMMAND_UPLOAD_COMMIT; return NO_ERROR;
+    case CT_COMMAND_CLEAR_FAULTS: command->kind = APP_COMMAND_CLEAR_FAULTS; return NO_ERROR;
+    case CT_COMMAND_FALLBACK: command->kind = APP_COMMAND_FALLBACK; return NO_ERROR;
     default: return DXL_ERR_RANGE;
   }
 }
@@ -135,15 +129,15 @@ static void reply(controller_t *c, uint8_t error, const uint8_t *params, uint8_t
   if (length == 0 || board_pc_send(c->reply, length) != length) c->replies_dropped++;
 }
 
-/* Answers one request; true if it was an accepted WRITE of CT_COMMAND, which the tick has yet to act on. */
-static bool handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
+/* Handles one request: answers it and returns false, or returns true with the app command a WRITE asks
+ * for, which controller_answer answers once the app has carried it out. */
+static bool handle(controller_t *c, const app_status_t *status, const dxl_packet_t *packet, app_command_t *command) {
   const bool broadcast = packet->id == DXL_BROADCAST_ID;
   if (!broadcast && packet->id != CT_CONTROLLER_ID) return false; /* for someone else */
   c->packets++;
   uint8_t error = NO_ERROR;
   const uint8_t *data = NULL;
   uint8_t count = 0;
-  bool command = false;
   switch (packet->inst_or_error) {
     case DXL_INST_PING:
       break;
@@ -157,7 +151,7 @@ static bool handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
         error = DXL_ERR_RANGE;
         break;
       }
-      controller_snapshot(app, c->table);
+      controller_snapshot(c, status, c->table);
       data = &c->table[address];
       count = length;
       break;
@@ -167,33 +161,45 @@ static bool handle(controller_t *c, app_t *app, const dxl_packet_t *packet) {
         error = DXL_ERR_INSTRUCTION;
         break;
       }
-      error = write_table(app, packet->params[0], &packet->params[1], (uint8_t)(packet->param_count - 1u));
-      command = packet->params[0] == CT_COMMAND && error == NO_ERROR;
-      break;
+      error = decode_write(packet->params[0], &packet->params[1], (uint8_t)(packet->param_count - 1u), command);
+      if (error != NO_ERROR) break;
+      c->command_broadcast = broadcast;
+      c->command_ends_poll = packet->params[0] == CT_COMMAND;
+      return true;
     default:
       error = DXL_ERR_INSTRUCTION;
       break;
   }
   if (!broadcast) reply(c, error, data, count);
-  return command;
+  return false;
 }
 
-void controller_poll(controller_t *c, app_t *app) {
-  for (;;) {
-    if (c->rx_next == c->rx_length) {
-      const size_t n = board_pc_receive(c->rx, sizeof c->rx);
-      if (n == 0) return;
-      const uint32_t now = board_micros();
-      if (now - c->last_byte_us > CONTROLLER_BYTE_GAP_US) dxl_parser_reset(&c->parser);
-      c->last_byte_us = now;
-      c->rx_length = (uint8_t)n;
-      c->rx_next = 0;
-    }
+bool controller_answer(controller_t *c, bool done) {
+  if (!c->command_broadcast) reply(c, done ? NO_ERROR : DXL_ERR_RANGE, NULL, 0);
+  return !(done && c->command_ends_poll);
+}
+
+uint32_t controller_packets(const controller_t *c) { return c->packets; }
+
+bool controller_receive(controller_t *c) {
+  if (c->rx_next < c->rx_length) return true;
+  const size_t n = board_pc_receive(c->rx, sizeof c->rx);
+  if (n == 0) return false;
+  const uint32_t now = board_micros();
+  if (now - c->last_byte_us > CONTROLLER_BYTE_GAP_US) dxl_parser_reset(&c->parser);
+  c->last_byte_us = now;
+  c->rx_length = (uint8_t)n;
+  c->rx_next = 0;
+  return true;
+}
+
+bool controller_poll(controller_t *c, const app_status_t *status, app_command_t *command) {
+  while (controller_receive(c)) {
     while (c->rx_next < c->rx_length) {
       dxl_packet_t packet;
       dxl_parse_result_t result = dxl_parser_feed(&c->parser, c->rx[c->rx_next++], &packet);
       if (result == DXL_PARSE_PACKET) {
-        if (handle(c, app, &packet)) return; /* the rest after the tick has acted on the command */
+        if (handle(c, status, &packet, command)) return true;
       } else if (result != DXL_PARSE_PENDING) {
         c->bad_packets++;
         /* A servo tells its sender about a corrupted packet addressed to it; so does the controller. */
@@ -201,4 +207,5 @@ void controller_poll(controller_t *c, app_t *app) {
       }
     }
   }
+  return false;
 }

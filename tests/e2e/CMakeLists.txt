@@ -2,7 +2,7 @@
 # -> simulated Dynamixel bus. Needs the real gaitc program, the firmware core and the bus model.
 if(TARGET gaitc AND TARGET gait_firmware_core AND TARGET gait_firmware_test_support AND TARGET gait_simbus)
   add_executable(test_e2e test_builtin_walk_on_simulated_bus.cpp)
-  target_link_libraries(test_e2e PRIVATE gait_firmware_core gait_firmware_test_support gait_simbus gait_shared
+  target_link_libraries(test_e2e PRIVATE gait_firmware_bioloid gait_firmware_test_support gait_simbus gait_shared
                         GTest::gtest_main)
   target_compile_definitions(test_e2e PRIVATE "GAITC_PROGRAM=\"$<TARGET_FILE:gaitc>\"")
   add_dependencies(test_e2e gaitc)

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "app.h"
+#include "bioloid.h"
 #include "board_posix.h"
 #include "firmware_test_support.h"
 #include "gait/simbus/bus.hpp"
@@ -125,7 +126,7 @@ class BuiltinWalkEndToEnd : public ::testing::Test {
 TEST_F(BuiltinWalkEndToEnd, ServoGoalsEqualTheHostInterpolationAtEveryTick) {
   ASSERT_TRUE(board_posix_set_table(image_.data(), image_.size()));
   board_init();
-  app_config_t config{true};
+  app_config_t config{true, 0, false, bioloid_crouch};
   app_t app;
   app_init(&app, &config);
   ASSERT_EQ(app.tick_us, table_.tick_us);

@@ -16,17 +16,17 @@ target_link_libraries(gait_firmware_test_support PUBLIC gait_shared)
 target_include_directories(gait_firmware_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_executable(test_firmware_core test_firmware_core.cpp)
-target_link_libraries(test_firmware_core PRIVATE gait_firmware_core gait_firmware_test_support GTest::gtest_main)
+target_link_libraries(test_firmware_core PRIVATE gait_firmware_bioloid gait_firmware_test_support GTest::gtest_main)
 gtest_discover_tests(test_firmware_core TEST_PREFIX "firmware.")
 
 add_executable(test_firmware_bank test_firmware_bank.cpp)
-target_link_libraries(test_firmware_bank PRIVATE gait_firmware_core gait_firmware_test_support GTest::gtest_main)
+target_link_libraries(test_firmware_bank PRIVATE gait_firmware_bioloid gait_firmware_test_support GTest::gtest_main)
 gtest_discover_tests(test_firmware_bank TEST_PREFIX "firmware.")
 
 # READY, STOPPING and every fallback cause on the simulated AX-12A bus (host/simbus).
 if(TARGET gait_simbus)
   add_executable(test_firmware_fallback test_firmware_fallback.cpp)
-  target_link_libraries(test_firmware_fallback PRIVATE gait_firmware_core gait_firmware_test_support gait_simbus GTest::gtest_main)
+  target_link_libraries(test_firmware_fallback PRIVATE gait_firmware_bioloid gait_firmware_test_support gait_simbus GTest::gtest_main)
   gtest_discover_tests(test_firmware_fallback TEST_PREFIX "firmware.")
 endif()
 

@@ -10,8 +10,10 @@
 
 #include "app.h"
 #include "bank.h"
+#include "bioloid.h"
 #include "board_posix.h"
 #include "control_table.h"
+#include "control_table_read.h"
 #include "firmware_test_support.h"
 #include "gait/crc32.h"
 
@@ -61,7 +63,7 @@ class FlashBanks : public ::testing::Test {
     board_posix_set_dxl_hooks(Port::tx, Port::rx, &bus);
     board_posix_set_pc_hooks(Port::tx, Port::rx, &pc);
     board_init();
-    app_config_t config{false, 0};
+    app_config_t config{false, 0, false, bioloid_crouch};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
     for (int i = 0; i < 3; ++i) app_tick(&app, board_tick_wait());
@@ -137,8 +139,7 @@ TEST_F(FlashBanks, UploadedTableBecomesActiveAtCommitAndSurvivesReboot) {
   reboot();
   EXPECT_EQ(active_crc(), table_crc(upload_c));
 
-  uint8_t table[CT_BYTES];
-  controller_snapshot(&app, table);
+  const auto table = fwtest::control_table(app);
   EXPECT_EQ(table[CT_ACTIVE_BANK], 0u);
   EXPECT_EQ(table[CT_BANK_SEQUENCE], 2u);
   EXPECT_EQ(std::memcmp(&table[CT_TABLE_CRC], &upload_c[GT_OFF_CRC32], 4), 0);
@@ -163,8 +164,7 @@ TEST_F(FlashBanks, CorruptedUploadIsRefusedAndTheOldTableStays) {
   EXPECT_EQ(app.bank.staged_table_status, GT_ERR_CRC);
   EXPECT_EQ(app.bank.active, 0u);
   EXPECT_EQ(active_crc(), table_crc(factory));
-  uint8_t table[CT_BYTES];
-  controller_snapshot(&app, table);
+  const auto table = fwtest::control_table(app);
   EXPECT_EQ(table[CT_UPLOAD_STATUS], BANK_UPLOAD_ERR_TABLE);
   EXPECT_EQ(table[CT_UPLOAD_TABLE_STATUS], GT_ERR_CRC);
   reboot();

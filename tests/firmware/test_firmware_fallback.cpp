@@ -11,8 +11,10 @@
 #include <vector>
 
 #include "app.h"
+#include "bioloid.h"
 #include "board_posix.h"
 #include "control_table.h"
+#include "control_table_read.h"
 #include "firmware_test_support.h"
 #include "gait/simbus/bus.hpp"
 
@@ -81,7 +83,7 @@ class OnTheSimulatedBus : public ::testing::Test {
   void boot(bool with_gyro = false, bool autostart = false) {
     if (with_gyro) set_gyro(kGyroCentre, kGyroCentre);
     board_init();
-    app_config_t config{autostart, static_cast<uint16_t>(with_gyro ? GYRO_SAMPLES_DEFAULT : 0), true};
+    app_config_t config{autostart, static_cast<uint16_t>(with_gyro ? GYRO_SAMPLES_DEFAULT : 0), true, bioloid_crouch};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
   }
@@ -154,8 +156,7 @@ class OnTheSimulatedBus : public ::testing::Test {
     for (int i = 0; i < 50; ++i) step();
     EXPECT_EQ(app.state, APP_STATE_SAFE);
     EXPECT_TRUE(app.fault_log.causes & cause);
-    uint8_t ct[CT_BYTES];
-    controller_snapshot(&app, ct);
+    const auto ct = fwtest::control_table(app);
     EXPECT_TRUE((ct[CT_FAULT_CAUSES] | ct[CT_FAULT_CAUSES + 1] << 8) & cause);
     EXPECT_EQ(ct[CT_STATE], APP_STATE_SAFE);
     // The fault tone stops by itself after APP_FAULT_BEEP_US.
@@ -312,8 +313,7 @@ TEST_F(OnTheSimulatedBus, LowBatteryFallsBack) {
   EXPECT_EQ(app.state, APP_STATE_WALK);
   for (auto &servo : link.bus.servos()) servo.set_present_voltage_decivolts(MONITOR_BATTERY_LOW_DV - 3);
   expect_fallback(FALLBACK_BATTERY_LOW, 10);
-  uint8_t ct[CT_BYTES];
-  controller_snapshot(&app, ct);
+  const auto ct = fwtest::control_table(app);
   EXPECT_EQ(ct[CT_SERVO_VOLTAGE], MONITOR_BATTERY_LOW_DV - 3);
 }
 
@@ -334,8 +334,7 @@ TEST_F(OnTheSimulatedBus, SlowTiltFallsBack) {
   set_gyro(static_cast<uint16_t>(kGyroCentre - 300), kGyroCentre); // ~110 deg/s roll: 45 deg in ~0.4 s
   for (int i = 0; i < 20; ++i) step();
   EXPECT_EQ(app.state, APP_STATE_WALK);
-  uint8_t ct[CT_BYTES];
-  controller_snapshot(&app, ct);
+  const auto ct = fwtest::control_table(app);
   EXPECT_LT(static_cast<int16_t>(ct[CT_GYRO_ROLL_TILT] | ct[CT_GYRO_ROLL_TILT + 1] << 8), -100) << "tilt in 0.1 deg";
   expect_fallback(FALLBACK_FALL_TILT, 60);
   EXPECT_FALSE(app.fault_log.causes & FALLBACK_FALL_RATE);

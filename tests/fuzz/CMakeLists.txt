@@ -12,10 +12,11 @@ set(fuzz_sources
   "${fuzz_root}/shared/src/crc32.c" "${fuzz_root}/shared/src/table.c" "${fuzz_root}/shared/src/dxl.c"
   "${fuzz_root}/firmware/core/app.c" "${fuzz_root}/firmware/core/bank.c" "${fuzz_root}/firmware/core/monitor.c"
   "${fuzz_root}/firmware/core/balance.c" "${fuzz_root}/firmware/core/player.c" "${fuzz_root}/firmware/core/gyro.c"
-  "${fuzz_root}/firmware/core/controller.c" "${fuzz_root}/firmware/board/posix/board_posix.c")
+  "${fuzz_root}/firmware/core/controller.c" "${fuzz_root}/firmware/board/posix/board_posix.c"
+  "${fuzz_root}/firmware/robot/bioloid.c")
 set(fuzz_includes
   "${fuzz_root}/shared/include" "${fuzz_root}/firmware/core" "${fuzz_root}/firmware/board"
-  "${fuzz_root}/firmware/board/posix" "${CMAKE_CURRENT_SOURCE_DIR}")
+  "${fuzz_root}/firmware/board/posix" "${fuzz_root}/firmware/robot" "${CMAKE_CURRENT_SOURCE_DIR}")
 set(fuzz_flags -g -O1 -std=c11 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 set(fuzz_targets controller status table)
 # A bounded run: deterministic (fixed seed), 20000 inputs, never more than 20 s.

@@ -14,6 +14,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include "bioloid.h"
 #include "board_posix.h"
 #include "fw.h"
 #include "gait/table.h"
@@ -241,7 +242,8 @@ int main(int argc, char **argv) {
 
   static app_t app;
   /* A host process has no gyro: calibration is skipped, and the robot walks without balance. */
-  const app_config_t config = {.autostart = autostart, .gyro_samples = 0, .servo_poll = servo_poll};
+  const app_config_t config = {
+      .autostart = autostart, .gyro_samples = 0, .servo_poll = servo_poll, .crouch = bioloid_crouch};
   fw_run(&app, &config);
 
   unsigned long dropped = dxl.dropped + pc.dropped;
