@@ -13,8 +13,9 @@
  *
  * Fallback (monitor.h lists the causes): the gait stops at once, a broadcast lowers every servo's Torque
  * Limit to APP_CROUCH_TORQUE_LIMIT, the joints move from where they were told to be to a protective
- * crouch at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause is latched in the fault
- * log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes SAFE back to BOOT.
+ * crouch (app_config_t.crouch) at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause
+ * is latched in the fault log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes
+ * SAFE back to BOOT.
  *
  * Walk and stop come from the START button (a button already held at boot is not a press), from the
  * controller protocol on the PC link (controller.h), or from autostart. app_tick() is the whole per-tick
