@@ -98,6 +98,18 @@ static uint8_t decode_gains(uint8_t address, const uint8_t *data, uint8_t length
   return NO_ERROR;
 }
 
+/* The app command each value of CT_COMMAND asks for. */
+static const uint8_t command_kinds[] = {
+    [CT_COMMAND_NONE] = APP_COMMAND_NONE,
+    [CT_COMMAND_WALK] = APP_COMMAND_WALK,
+    [CT_COMMAND_STOP] = APP_COMMAND_STOP,
+    [CT_COMMAND_UPLOAD_BEGIN] = APP_COMMAND_UPLOAD_BEGIN,
+    [CT_COMMAND_UPLOAD_COMMIT] = APP_COMMAND_UPLOAD_COMMIT,
+    [CT_COMMAND_CLEAR_FAULTS] = APP_COMMAND_CLEAR_FAULTS,
+    [CT_COMMAND_FALLBACK] = APP_COMMAND_FALLBACK,
+};
+GAIT_STATIC_ASSERT(sizeof command_kinds == CT_COMMAND_FALLBACK + 1u, "CT_COMMAND values run 0..FALLBACK");
+
 /* Decodes a WRITE into the app command it asks for; anything else is a Range error. Three things are
  * writable: COMMAND, one byte; the balance gains, whole 16-bit values; and the upload window, which
  * takes a chunk of the table being staged (up to CT_UPLOAD_DATA_BYTES, from its first address). */
@@ -109,17 +121,9 @@ static uint8_t decode_write(uint8_t address, const uint8_t *data, uint8_t length
     return NO_ERROR;
   }
   if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX) return decode_gains(address, data, length, command);
-  if (address != CT_COMMAND || length != 1u) return DXL_ERR_RANGE;
-  switch (data[0]) {
-    case CT_COMMAND_NONE: command->kind = APP_COMMAND_NONE; return NO_ERROR;
-    case CT_COMMAND_WALK: command->kind = APP_COMMAND_WALK; return NO_ERROR;
-    case CT_COMMAND_STOP: command->kind = APP_COMMAND_STOP; return NO_ERROR;
-    case CT_COMMAND_UPLOAD_BEGIN: command->kind = APP_COMMAND_UPLOAD_BEGIN; return NO_ERROR;
-    case CT_COMMAND_UPLOAD_COMMIT: command->kind = APP_COMMAND_UPLOAD_COMMIT; return NO_ERROR;
-    case CT_COMMAND_CLEAR_FAULTS: command->kind = APP_COMMAND_CLEAR_FAULTS; return NO_ERROR;
-    case CT_COMMAND_FALLBACK: command->kind = APP_COMMAND_FALLBACK; return NO_ERROR;
-    default: return DXL_ERR_RANGE;
-  }
+  if (address != CT_COMMAND || length != 1u || data[0] >= sizeof command_kinds) return DXL_ERR_RANGE;
+  command->kind = (app_command_kind_t)command_kinds[data[0]];
+  return NO_ERROR;
 }
 
 static void reply(controller_t *c, uint8_t error, const uint8_t *params, uint8_t count) {
