@@ -147,7 +147,7 @@ static void crouch_plan(app_t *app) {
     if (app->goal_known) from = app->goal[j];
     else if (app->monitor.known[j]) from = app->monitor.present[j];
     else continue;
-    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(&app->config.crouch, app->player.table.dxl_id[j]);
+    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(&app->config.robot.crouch, app->player.table.dxl_id[j]);
     r->joint[r->count] = j;
     r->from[r->count] = from;
     r->to[r->count] = (uint16_t)(to < 0 ? 0 : to > (int32_t)AX12A_POSITION_MAX ? (int32_t)AX12A_POSITION_MAX : to);
@@ -231,7 +231,7 @@ static void open_active_table(app_t *app) {
   app->goal_known = false;
   monitor_init(&app->monitor, &app->player.table);
   monitor_use_gyro(&app->monitor, &app->gyro);
-  balance_bind(&app->balance, &app->player.table);
+  balance_bind(&app->balance, &app->player.table, &app->config.robot.balance_joints);
 }
 
 void app_init(app_t *app, const app_config_t *config) {

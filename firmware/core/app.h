@@ -13,7 +13,7 @@
  *
  * Fallback (monitor.h lists the causes): the gait stops at once, a broadcast lowers every servo's Torque
  * Limit to APP_CROUCH_TORQUE_LIMIT, the joints move from where they were told to be to a protective
- * crouch (app_config_t.crouch) at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause
+ * crouch (app_robot_t) at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause
  * is latched in the fault log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes
  * SAFE back to BOOT.
  *
@@ -103,13 +103,19 @@ typedef struct {
   int16_t offset;
 } app_joint_offset_t;
 
-/* The fallback's crouch, as offsets from the table's first key: the robot's to know (the firmware's
- * entry point passes them in), not the core's. A joint without an offset goes to its first-key
- * position. */
+/* The fallback's crouch, as offsets from the table's first key. A joint without an offset goes to its
+ * first-key position. */
 typedef struct {
   const app_joint_offset_t *joints;
   uint8_t count;
 } app_crouch_t;
+
+/* What the core is told about the robot, whose joints it otherwise knows only as the table's Dynamixel
+ * IDs: the firmware's entry point passes it in (robot/bioloid.h). */
+typedef struct {
+  app_crouch_t crouch;
+  balance_joints_t balance_joints; /* the joints gyro balance moves */
+} app_robot_t;
 
 typedef struct {
   bool autostart;       /* request WALK right after boot, without waiting for START */
@@ -118,7 +124,7 @@ typedef struct {
    * file, no --dxl) turns it off: then READY cannot read where the joints are and starts from the
    * table's first key, and no servo cause can be raised. The CM-530 image always polls. */
   bool servo_poll;
-  app_crouch_t crouch;
+  app_robot_t robot;
 } app_config_t;
 
 /* FALLBACK's steps, one packet each (the crouch takes as many ticks as its speed needs). */

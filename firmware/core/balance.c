@@ -8,22 +8,6 @@
 #define LIMIT_Q4 (BALANCE_LIMIT_UNITS * GT_POS_ONE)
 GAIT_STATIC_ASSERT((int64_t)BOARD_ADC_MAX * BALANCE_GAIN_MAX < INT32_MAX, "rate x gain fits 32 bits");
 
-/* The balance joints of the Bioloid Premium by Dynamixel ID (ROBOTIS assembly: odd right, even left):
- * 9/10 hip roll, 13/14 knee, 15/16 ankle pitch, 17/18 ankle roll. `dir` is the joint's sense relative to
- * its mirror, as the DARwIn-OP's per-joint direction table; with the formula's own sign it gives `sign`.
- * The mounting directions are UNCONFIRMED on the robot: a group's gain can be negated from the PC. */
-static const struct {
-  uint8_t id;
-  uint8_t group;
-  int8_t sign;
-} balance_joints[] = {
-    {9, BALANCE_HIP_ROLL, +1},     {10, BALANCE_HIP_ROLL, +1},   /* hip roll += roll rate x gain */
-    {13, BALANCE_KNEE, -1},        {14, BALANCE_KNEE, +1},       /* knee -= pitch rate x gain, mirrored */
-    {15, BALANCE_ANKLE_PITCH, -1}, {16, BALANCE_ANKLE_PITCH, +1}, /* ankle pitch -= pitch rate x gain */
-    {17, BALANCE_ANKLE_ROLL, -1},  {18, BALANCE_ANKLE_ROLL, -1},  /* ankle roll -= roll rate x gain */
-};
-GAIT_STATIC_ASSERT(sizeof balance_joints / sizeof balance_joints[0] == BALANCE_JOINTS_MAX, "two joints a group");
-
 /* The gyro axis each group answers to. */
 static const uint8_t group_axis[BALANCE_GROUPS] = {
     [BALANCE_HIP_ROLL] = MONITOR_AXIS_ROLL, [BALANCE_KNEE] = MONITOR_AXIS_PITCH,
@@ -37,14 +21,16 @@ void balance_defaults(balance_t *b) {
   b->count = 0;
 }
 
-void balance_bind(balance_t *b, const gt_table_t *table) {
+void balance_bind(balance_t *b, const gt_table_t *table, const balance_joints_t *joints) {
   b->count = 0;
   for (uint8_t j = 0; j < table->joint_count; ++j) {
-    for (unsigned k = 0; k < sizeof balance_joints / sizeof balance_joints[0]; ++k) {
-      if (balance_joints[k].id != table->dxl_id[j]) continue;
+    for (uint8_t k = 0; k < joints->count; ++k) {
+      const balance_joint_t *joint = &joints->joints[k];
+      if (joint->dxl_id != table->dxl_id[j] || joint->group >= BALANCE_GROUPS) continue;
+      if (b->count == BALANCE_JOINTS_MAX) return;
       b->joint[b->count] = j;
-      b->group[b->count] = balance_joints[k].group;
-      b->sign[b->count] = balance_joints[k].sign;
+      b->group[b->count] = joint->group;
+      b->sign[b->count] = joint->sign;
       b->count++;
     }
   }

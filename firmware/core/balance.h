@@ -38,6 +38,20 @@ typedef enum {
 /* Joints the balance moves: at most two of each group. */
 #define BALANCE_JOINTS_MAX (2u * BALANCE_GROUPS)
 
+/* A joint the balance moves, found by Dynamixel ID: its group, and the formula's sign times the joint's
+ * mounting direction. Which joints these are is the robot's to know: the firmware's entry point passes
+ * them in (app_config_t). */
+typedef struct {
+  uint8_t dxl_id;
+  uint8_t group; /* balance_group_t */
+  int8_t sign;
+} balance_joint_t;
+
+typedef struct {
+  const balance_joint_t *joints;
+  uint8_t count;
+} balance_joints_t;
+
 typedef struct {
   int16_t gain[BALANCE_GROUPS]; /* 1/256 servo unit per 12-bit count; the sign flips a whole group */
   uint8_t count;
@@ -48,8 +62,8 @@ typedef struct {
 
 /* Default gains (once, at boot: the control table may change them afterwards). */
 void balance_defaults(balance_t *balance);
-/* Finds the balance joints of a table by Dynamixel ID. */
-void balance_bind(balance_t *balance, const gt_table_t *table);
+/* Finds the robot's balance joints in a table by Dynamixel ID (at most BALANCE_JOINTS_MAX). */
+void balance_bind(balance_t *balance, const gt_table_t *table, const balance_joints_t *joints);
 /* Adds the corrections to pos_q (Q4 servo units), if the monitor has a calibrated gyro. */
 void balance_apply(const balance_t *balance, const monitor_t *monitor, int32_t *pos_q);
 

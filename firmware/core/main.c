@@ -16,7 +16,7 @@ int main(void) {
   const app_config_t config = {.autostart = GAIT_FW_AUTOSTART != 0,
                                .gyro_samples = GYRO_SAMPLES_DEFAULT,
                                .servo_poll = true,
-                               .crouch = bioloid_crouch};
+                               .robot = bioloid_robot};
   fw_run(&app, &config);
   /* Not reached on the CM-530: its tick never ends the run. */
   for (;;) {

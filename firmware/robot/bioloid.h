@@ -1,4 +1,4 @@
-/* The ROBOTIS Bioloid Premium humanoid as the firmware core is told about it (app_config_t). Both
+/* The ROBOTIS Bioloid Premium humanoid as the firmware core is told about it (app_robot_t). Both
  * entry points, core/main.c (the CM-530) and board/posix/main_posix.c (gaitfw-posix), pass this in,
  * so the core itself knows no Dynamixel ID. */
 #ifndef GAIT_FIRMWARE_BIOLOID_H
@@ -10,8 +10,9 @@
 extern "C" {
 #endif
 
-/* The fallback's crouch: the leg pitch joints bent from the table's first key. */
-extern const app_crouch_t bioloid_crouch;
+/* The fallback's crouch (the leg pitch joints bent from the table's first key) and the joints gyro
+ * balance moves (hip roll, knee, ankle pitch, ankle roll on both sides). */
+extern const app_robot_t bioloid_robot;
 
 #ifdef __cplusplus
 }

@@ -126,7 +126,7 @@ class BuiltinWalkEndToEnd : public ::testing::Test {
 TEST_F(BuiltinWalkEndToEnd, ServoGoalsEqualTheHostInterpolationAtEveryTick) {
   ASSERT_TRUE(board_posix_set_table(image_.data(), image_.size()));
   board_init();
-  app_config_t config{true, 0, false, bioloid_crouch};
+  app_config_t config{true, 0, false, bioloid_robot};
   app_t app;
   app_init(&app, &config);
   ASSERT_EQ(app.tick_us, table_.tick_us);

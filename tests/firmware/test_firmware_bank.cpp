@@ -63,7 +63,7 @@ class FlashBanks : public ::testing::Test {
     board_posix_set_dxl_hooks(Port::tx, Port::rx, &bus);
     board_posix_set_pc_hooks(Port::tx, Port::rx, &pc);
     board_init();
-    app_config_t config{false, 0, false, bioloid_crouch};
+    app_config_t config{false, 0, false, bioloid_robot};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
     for (int i = 0; i < 3; ++i) app_tick(&app, board_tick_wait());

@@ -59,7 +59,7 @@ class FirmwareCore : public ::testing::Test {
   void boot(const std::vector<uint8_t> &image, bool autostart = true) {
     ASSERT_TRUE(board_posix_set_table(image.data(), image.size()));
     board_init();
-    app_config_t config{autostart, 0, false, bioloid_crouch};
+    app_config_t config{autostart, 0, false, bioloid_robot};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
   }
@@ -137,7 +137,7 @@ TEST_F(FirmwareCore, BadCrcRefusesToWalk) {
 // Protects the empty-bank case: no table at all is a table fault too, not a crash or a walk.
 TEST_F(FirmwareCore, EmptyBankRefusesToWalk) {
   board_init();
-  app_config_t config{true, 0, false, bioloid_crouch};
+  app_config_t config{true, 0, false, bioloid_robot};
   app_init(&app, &config);
   for (int i = 0; i < 5; ++i) app_tick(&app, 1);
   EXPECT_EQ(app.state, APP_STATE_SAFE);
@@ -264,7 +264,7 @@ TEST_F(FirmwareCore, FwRunTicksAtTheTablePeriodUntilTheLimit) {
   const auto image = fwtest::make_table(spec);
   ASSERT_TRUE(board_posix_set_table(image.data(), image.size()));
   board_posix_set_tick_limit(50);
-  app_config_t config{true, 0, false, bioloid_crouch};
+  app_config_t config{true, 0, false, bioloid_robot};
   fw_run(&app, &config);
   EXPECT_EQ(board_posix_tick_period_us(), 4000u);
   EXPECT_EQ(board_micros(), 50u * 4000u); // virtual time: no sleeping
@@ -577,7 +577,7 @@ class GyroCalibration : public FirmwareCore {
     image = fwtest::make_table({});
     ASSERT_TRUE(board_posix_set_table(image.data(), image.size()));
     board_init();
-    app_config_t config{autostart, GYRO_SAMPLES_DEFAULT, false, bioloid_crouch};
+    app_config_t config{autostart, GYRO_SAMPLES_DEFAULT, false, bioloid_robot};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
   }

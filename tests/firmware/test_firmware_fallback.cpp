@@ -83,7 +83,7 @@ class OnTheSimulatedBus : public ::testing::Test {
   void boot(bool with_gyro = false, bool autostart = false) {
     if (with_gyro) set_gyro(kGyroCentre, kGyroCentre);
     board_init();
-    app_config_t config{autostart, static_cast<uint16_t>(with_gyro ? GYRO_SAMPLES_DEFAULT : 0), true, bioloid_crouch};
+    app_config_t config{autostart, static_cast<uint16_t>(with_gyro ? GYRO_SAMPLES_DEFAULT : 0), true, bioloid_robot};
     app_init(&app, &config);
     ASSERT_TRUE(board_tick_start(app.tick_us));
   }

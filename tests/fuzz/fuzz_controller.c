@@ -65,7 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   board_posix_set_dxl_hooks(fuzz_drop, NULL, NULL);
   board_posix_set_pc_hooks(fuzz_drop, fuzz_stream_rx, &stream);
   board_init();
-  const app_config_t config = {.autostart = false, .gyro_samples = 0, .servo_poll = false, .crouch = bioloid_crouch};
+  const app_config_t config = {.autostart = false, .gyro_samples = 0, .servo_poll = false, .robot = bioloid_robot};
   app_init(&app, &config);
   (void)board_tick_start(app.tick_us);
   for (size_t after = 0; after < TICKS_AFTER;) {

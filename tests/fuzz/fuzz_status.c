@@ -27,7 +27,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   fuzz_install_sample_table();
   board_posix_set_dxl_hooks(fuzz_drop, fuzz_stream_rx, &stream);
   board_init();
-  const app_config_t config = {.autostart = true, .gyro_samples = 0, .servo_poll = true, .crouch = bioloid_crouch};
+  const app_config_t config = {.autostart = true, .gyro_samples = 0, .servo_poll = true, .robot = bioloid_robot};
   app_init(&app, &config);
   (void)board_tick_start(app.tick_us);
   for (size_t after = 0; after < TICKS_AFTER;) {

@@ -243,7 +243,7 @@ int main(int argc, char **argv) {
   static app_t app;
   /* A host process has no gyro: calibration is skipped, and the robot walks without balance. */
   const app_config_t config = {
-      .autostart = autostart, .gyro_samples = 0, .servo_poll = servo_poll, .crouch = bioloid_crouch};
+      .autostart = autostart, .gyro_samples = 0, .servo_poll = servo_poll, .robot = bioloid_robot};
   fw_run(&app, &config);
 
   unsigned long dropped = dxl.dropped + pc.dropped;
