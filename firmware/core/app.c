@@ -147,7 +147,8 @@ static void crouch_plan(app_t *app) {
     if (app->goal_known) from = app->goal[j];
     else if (app->monitor.known[j]) from = app->monitor.present[j];
     else continue;
-    int32_t to = (int32_t)first_key_goal(app, j) + crouch_offset(&app->config.robot.crouch, app->player.table.dxl_id[j]);
+    const int16_t offset = crouch_offset(&app->config.robot.crouch, app->player.table.dxl_id[j]);
+    int32_t to = (int32_t)first_key_goal(app, j) + offset;
     r->joint[r->count] = j;
     r->from[r->count] = from;
     r->to[r->count] = (uint16_t)(to < 0 ? 0 : to > (int32_t)AX12A_POSITION_MAX ? (int32_t)AX12A_POSITION_MAX : to);

@@ -1,7 +1,7 @@
 /* What the app offers to a front end such as the controller protocol (controller.h): the commands it
- * carries out (app_command) and the status snapshot it fills (app_status). app.c and controller.c both
- * build on this header and neither includes the other's: the app calls the controller to serve the PC
- * link, and the controller sees the app only through these two structs. */
+ * carries out (app_command) and the status snapshot it fills (app_status). Calls go one way: the app
+ * calls the controller to serve the PC link, and the controller, which never includes app.h, sees the
+ * app only through these two structs. */
 #ifndef GAIT_FIRMWARE_APP_COMMAND_H
 #define GAIT_FIRMWARE_APP_COMMAND_H
 

@@ -91,7 +91,8 @@ static uint8_t decode_gains(uint8_t address, const uint8_t *data, uint8_t length
   const unsigned offset = (unsigned)(address - CT_BALANCE_HIP_ROLL);
   const unsigned first = offset / GAIN_BYTES, count = length / GAIN_BYTES;
   if (offset % GAIN_BYTES != 0u || length % GAIN_BYTES != 0u || first + count > BALANCE_GROUPS) return DXL_ERR_RANGE;
-  for (unsigned i = 0; i < count; ++i) command->gain[i] = (int16_t)dxl_word(data[GAIN_BYTES * i], data[GAIN_BYTES * i + 1u]);
+  for (unsigned i = 0; i < count; ++i)
+    command->gain[i] = (int16_t)dxl_word(data[GAIN_BYTES * i], data[GAIN_BYTES * i + 1u]);
   command->kind = APP_COMMAND_SET_GAINS;
   command->first = (uint8_t)first;
   command->count = (uint8_t)count;
@@ -120,7 +121,8 @@ static uint8_t decode_write(uint8_t address, const uint8_t *data, uint8_t length
     command->length = length;
     return NO_ERROR;
   }
-  if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX) return decode_gains(address, data, length, command);
+  if (address >= CT_BALANCE_HIP_ROLL && address < CT_TICK_CYCLES_WALK_MAX)
+    return decode_gains(address, data, length, command);
   if (address != CT_COMMAND || length != 1u || data[0] >= sizeof command_kinds) return DXL_ERR_RANGE;
   command->kind = (app_command_kind_t)command_kinds[data[0]];
   return NO_ERROR;
