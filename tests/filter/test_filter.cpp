@@ -269,6 +269,13 @@ TEST(DenseCheck, KindNamesAreTheReportNames) {
     EXPECT_EQ(filter::checkKindName(static_cast<filter::CheckKind>(k)), names[k]) << k;
 }
 
+// `config` with the robot's soles, as runFilter() and StepProblem set them.
+filter::StepConfig withRobotSoles(filter::StepConfig config) {
+  config.sole_length_m = inputs().robot.legs[robot::kRightLeg].sole_length_m;
+  config.sole_width_m = inputs().robot.legs[robot::kRightLeg].sole_width_m;
+  return config;
+}
+
 // The dense check of a reference with double support: every kind, once, in the enum's order.
 filter::DenseCheck denseCheckOfTheReference(const filter::StepConfig& config) {
   const Inputs& in = inputs();
@@ -278,7 +285,7 @@ filter::DenseCheck denseCheckOfTheReference(const filter::StepConfig& config) {
     return filter::strideSupport(t, config.step_s, config.double_support_s);
   };
   const double weight_n = in.robot.biped.model.total_mass() * filter::kGravityM_s2;
-  return filter::denseCheck(in.robot.biped, filter::CheckLimits::from_config(config, weight_n), config.step_s,
+  return filter::denseCheck(in.robot.biped, filter::CheckLimits::from_config(withRobotSoles(config), weight_n), config.step_s,
                             config.double_support_s, state, state);
 }
 
@@ -351,7 +358,7 @@ TEST(Filter, TighteningReactsToEachFailedCheckKind) {
       &filter::StepConfig::swing_height_margin_m, &filter::StepConfig::swing_clearance_m,
       &filter::StepConfig::foot_gap_m,            &filter::StepConfig::position_margin_rad};
   const double weight_n = 20.0, excess = 0.003;
-  const filter::StepConfig before;
+  const filter::StepConfig before = withRobotSoles(filter::StepConfig());
   for (std::size_t k = 0; k < filter::kCheckKindCount; ++k) {
     const auto kind = static_cast<filter::CheckKind>(k);
     filter::ConstraintCheck failed;

@@ -34,6 +34,17 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
+// `urdf` with the collision shapes of `link` taken out.
+std::string without_collision(std::string urdf, const std::string& link) {
+  const std::size_t begin = urdf.find("<link name=\"" + link + "\">");
+  const std::size_t end = urdf.find("</link>", begin);
+  for (std::size_t at = urdf.find("<collision>", begin); at < end; at = urdf.find("<collision>", begin)) {
+    const std::size_t close = urdf.find("</collision>", at) + std::string("</collision>").size();
+    urdf.erase(at, close - at);
+  }
+  return urdf;
+}
+
 // The robot files of a test: the project's, or edited copies in the test's scratch folder.
 struct RobotFiles {
   fs::path urdf = GAIT_BIOLOID_URDF;
@@ -168,6 +179,8 @@ TEST(GaitcRobot, RobotFileMistakesAreOneLineFileErrors) {
        "left_leg ends in the link l_sole_link, which " + urdf_path + " does not have"},
       {"a joint the servo map drives is missing", replaced(urdf, "\"r_knee_joint\"", "\"r_knee\""), servo_map,
        map_path + ": line ", "'r_knee_joint' is not a revolute joint of " + urdf_path},
+      {"a foot without a collision box", without_collision(urdf, "l_foot_link"), servo_map, urdf_path + ": ",
+       "left_leg's sole l_sole_link: no collision box on the links fixed to l_ankle_lateral_joint"},
       {"an unknown limb", urdf, replaced(servo_map, "7,1,-154,right_leg", "7,1,-154,right_foot"), map_path + ": line ",
        "limb 'right_foot'"},
       {"a leg short of a joint", urdf,

@@ -33,6 +33,11 @@ TEST(RobotDescription, LegsAreTheUrdfChainsToTheSoles) {
   EXPECT_EQ(robot.biped.right_sole, robot.biped.model.frame_index("r_sole_link"));
   EXPECT_EQ(robot.biped.left_sole, robot.biped.model.frame_index("l_sole_link"));
   EXPECT_EQ(robot.joint_count(), 18);
+  // The sole: the foot plate's collision box (models/bioloid_typea/README.md), the same on both feet.
+  for (const gait::robot::Leg& leg : robot.legs) {
+    EXPECT_DOUBLE_EQ(leg.sole_length_m, 0.101);
+    EXPECT_DOUBLE_EQ(leg.sole_width_m, 0.061);
+  }
 }
 
 // Protects the mirror map E: it swaps each right joint with its left namesake, arms included, and

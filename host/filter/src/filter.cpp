@@ -7,6 +7,7 @@
 
 #include "gait/common/angles.hpp"
 #include "gait/common/json.hpp"
+#include "gait/dynamics/kinematics.hpp"
 #include "gait/filter/reference.hpp"
 #include "gait/filter/stride_table.hpp"
 #include "gait/table/table.hpp"
@@ -83,6 +84,15 @@ void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
   }
 }
 
+double robotLegLengthM(const robot::Robot& robot) {
+  const dynamics::Model& model = robot.biped.model;
+  dynamics::Data data(model);
+  dynamics::forwardKinematics(model, data, dynamics::neutralConfiguration(model));
+  const robot::Leg& leg = robot.legs[robot::kRightLeg];
+  const double hip_z_m = data.oMi[static_cast<std::size_t>(leg.joint[robot::kHipPitch]) + 1].translation.z();
+  return hip_z_m - dynamics::framePlacement(model, data, leg.sole_frame).translation.z();
+}
+
 FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajectory& raw, const FilterOptions& options,
                        const LogFn& log) {
   const dynamics::Biped& biped = robot.biped;
@@ -95,17 +105,19 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
   const double weight_n = model.total_mass() * kGravityM_s2;
   FilterResult result;
   result.human_step_s = 0.5 * raw.human_period_s;
-  result.froude_step_s = result.human_step_s * std::sqrt(kRobotLegLengthM / kHumanLegLengthM);
+  result.froude_step_s = result.human_step_s * std::sqrt(robotLegLengthM(robot) / kHumanLegLengthM);
 
   const RetargetReference reference(raw, robot, T);
   const StateFn reference_state = [&](double t, double* q, double* qd, double* qdd) {
     reference.state(t, q, qd, qdd);
     return strideSupport(t, T, S);
   };
-  const CheckLimits limits = CheckLimits::from_config(options.step, weight_n);
+  StepConfig config = options.step;
+  config.sole_length_m = robot.legs[robot::kRightLeg].sole_length_m;
+  config.sole_width_m = robot.legs[robot::kRightLeg].sole_width_m;
+  const CheckLimits limits = CheckLimits::from_config(config, weight_n);
   result.raw_check = denseCheck(biped, limits, T, S, reference_state, reference_state);
 
-  StepConfig config = options.step;
   std::vector<double> x;
   for (int round = 0; round <= options.refinements; ++round) {
     StepProblem problem(robot, config, reference.step_function());

@@ -104,6 +104,8 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
       config_(config),
       spline_(config.step_s, config.control_points),
       leg_model_index_(filteredCoordinates(robot)) {
+  config_.sole_length_m = robot.legs[robot::kRightLeg].sole_length_m;
+  config_.sole_width_m = robot.legs[robot::kRightLeg].sole_width_m;
   const dynamics::Model& model = biped_.model;
   const int nj = biped_.joint_count();
   if (config.collocation_points < kMinCollocationPoints || config.collocation_points % 2 == 0)
@@ -111,7 +113,7 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
   if (!(config.torque_max_nm > 0.0) || !(config.torque_margin >= 0.0 && config.torque_margin < 1.0))
     throw std::invalid_argument("the torque limit must be positive and its margin in [0, 1)");
   if (!(config.mu > 0.0)) throw std::invalid_argument("the friction coefficient must be positive");
-  if (!(config.zmp_margin_m >= 0.0) || 2.0 * config.zmp_margin_m >= std::min(config.sole_length_m, config.sole_width_m))
+  if (!(config_.zmp_margin_m >= 0.0) || 2.0 * config_.zmp_margin_m >= std::min(config_.sole_length_m, config_.sole_width_m))
     throw std::invalid_argument("the ZMP margin must be non-negative and leave part of the sole");
   if (!(config.double_support_s >= 0.0) || !(config.double_support_s < 0.5 * config.step_s))
     throw std::invalid_argument("the double-support phase must be at least 0 and shorter than half the step");

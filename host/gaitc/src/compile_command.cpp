@@ -118,7 +118,8 @@ bool task_reference(const Arguments& arguments) {
 constexpr long long kKnotsMax = 40;
 constexpr long long kCollocationMax = 401;
 
-gait::filter::FilterOptions filter_options(const Arguments& arguments, const gait::table::TableOptions& layout) {
+gait::filter::FilterOptions filter_options(const Arguments& arguments, const gait::table::TableOptions& layout,
+                                          const gait::robot::Robot& robot) {
   for (const char* kinematic_only : {"--stride-s", "--time-scale", "--keys", "--key-period-ms"})
     if (arguments.value(kinematic_only))
       throw OptionError(kinematic_only, "applies to the kinematic retarget only (add --kinematic); the filter "
@@ -140,7 +141,8 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
   if (const auto v = arguments.positive_number("--mu")) options.step.mu = *v;
   if (const auto v = arguments.positive_number("--zmp-margin-mm")) {
     // The margin shrinks the sole from every edge, so it must leave some of the narrower side.
-    const double half_sole_mm = 0.5 * std::min(options.step.sole_length_m, options.step.sole_width_m) * kMillimetresPerMetre;
+    const gait::robot::Leg& leg = robot.legs[gait::robot::kRightLeg];
+    const double half_sole_mm = 0.5 * std::min(leg.sole_length_m, leg.sole_width_m) * kMillimetresPerMetre;
     if (*v >= half_sole_mm)
       throw OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
     options.step.zmp_margin_m = *v / kMillimetresPerMetre;
@@ -360,13 +362,15 @@ int run_compile(const std::vector<std::string>& args) {
   const std::optional<std::filesystem::path> report_dir = report_directory(arguments, output_path, kinematic);
   check_output_directory(output_path);
   const gait::table::TableOptions layout = table_options(arguments, motion_spec);
-  const gait::filter::FilterOptions filtering = kinematic ? gait::filter::FilterOptions() : filter_options(arguments, layout);
   const gait::retarget::RetargetOptions timing = retarget_options(arguments);
   const bool task_space = task_reference(arguments);
 
+  // Loaded once, here, and handed to every stage; the filter's limits are about this robot's soles.
   const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
   const gait::robot::Robot robot =
       gait::robot::load_robot(urdf_path, arguments.value("--servo-map").value_or(default_servo_map_path()));
+  const gait::filter::FilterOptions filtering =
+      kinematic ? gait::filter::FilterOptions() : filter_options(arguments, layout, robot);
   const MotionInput motion =
       load_motion(motion_spec, robot, arguments.positive_number("--bvh-unit-m").value_or(1.0), terminal_progress());
   if (!arguments.flag("--quiet"))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <utility>
 
 #include "gait/common/error.hpp"
@@ -75,6 +76,9 @@ LimbChain limb_chain(const Robot& robot, Limb limb, const std::string& urdf_sour
   return chain;
 }
 
+// A box this far (m, or rad as a rotation) from its ideal place still counts as there: the URDF's decimals.
+constexpr double kSoleBoxToleranceM = 1e-6;
+
 Leg leg_of(const LimbChain& chain, Limb limb, const Robot& robot) {
   if (chain.tip_frame < 0)
     throw InputError::at_line(robot.servos.source, chain.channels.back()->line,
@@ -83,6 +87,32 @@ Leg leg_of(const LimbChain& chain, Limb limb, const Robot& robot) {
   std::copy(chain.coordinates.begin(), chain.coordinates.end(), leg.joint.begin());
   leg.sole_link = chain.channels.back()->tip_link;
   leg.sole_frame = chain.tip_frame;
+
+  // The foot's box: on a link of the sole's body, seen from the sole frame.
+  const dynamics::Model& multibody = robot.biped.model;
+  const auto& sole = multibody.frames[static_cast<std::size_t>(leg.sole_frame)];
+  const CollisionBox* foot = nullptr;
+  dynamics::SE3 sole_M_box;
+  for (const CollisionBox& box : robot.model.boxes) {
+    const auto& link = multibody.frames[static_cast<std::size_t>(multibody.frame_index(box.link))];
+    if (link.body != sole.body) continue;
+    if (foot != nullptr)
+      throw InputError(robot.model.source, "the links fixed to " + chain.channels.back()->joint + " have two collision boxes (" +
+                                               foot->link + ", " + box.link + "); " + limb_text(limb) + "'s sole must be one");
+    foot = &box;
+    sole_M_box = sole.placement.inverse() * link.placement * box.placement;
+  }
+  const std::string where = limb_text(limb) + "'s sole " + leg.sole_link;
+  if (foot == nullptr)
+    throw InputError(robot.model.source, where + ": no collision box on the links fixed to " + chain.channels.back()->joint +
+                                             " gives the foot's size");
+  const double bottom_m = sole_M_box.translation.z() - 0.5 * foot->size_m.z();
+  if (!sole_M_box.rotation.isIdentity(kSoleBoxToleranceM) || std::abs(sole_M_box.translation.x()) > kSoleBoxToleranceM ||
+      std::abs(sole_M_box.translation.y()) > kSoleBoxToleranceM || std::abs(bottom_m) > kSoleBoxToleranceM)
+    throw InputError(robot.model.source, where + " is not the bottom centre of the foot's box on " + foot->link +
+                                             " with the box's axes (the sole frame must sit centred on its bottom face)");
+  leg.sole_length_m = foot->size_m.x();
+  leg.sole_width_m = foot->size_m.y();
   return leg;
 }
 
@@ -146,6 +176,11 @@ Robot load_robot(const std::string& urdf_path, const std::string& servo_map_path
       robot.legs[kLeftLeg] = leg_of(left_chain, left, robot);
     }
   }
+  const Leg& right_leg = robot.legs[kRightLeg];
+  const Leg& left_leg = robot.legs[kLeftLeg];
+  if (std::abs(right_leg.sole_length_m - left_leg.sole_length_m) > kSoleBoxToleranceM ||
+      std::abs(right_leg.sole_width_m - left_leg.sole_width_m) > kSoleBoxToleranceM)
+    throw InputError(urdf_path, "the soles differ in size; the mirrored gait needs two feet alike");
   robot.biped.right_sole = robot.legs[kRightLeg].sole_frame;
   robot.biped.left_sole = robot.legs[kLeftLeg].sole_frame;
   return robot;

@@ -115,6 +115,22 @@ UrdfRobot load_urdf(const std::string& urdf_path) {
     if (joint->type == urdf::Joint::REVOLUTE) model.joints.push_back(checked_joint(*urdf_model, *joint, urdf_path));
   }
   if (model.joints.empty()) throw InputError(urdf_path, "has no revolute joints");
+  // links_ is a std::map too.
+  for (const auto& [link_name, link] : urdf_model->links_) {
+    for (const urdf::CollisionSharedPtr& collision : link->collision_array) {
+      if (!collision || !collision->geometry || collision->geometry->type != urdf::Geometry::BOX) continue;
+      const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
+      const urdf::Pose& origin = collision->origin;
+      CollisionBox shape;
+      shape.link = link_name;
+      shape.size_m = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
+      shape.placement = dynamics::SE3(rotation_of(origin).toRotationMatrix(),
+                                      Eigen::Vector3d(origin.position.x, origin.position.y, origin.position.z));
+      if (!shape.size_m.allFinite() || !(shape.size_m.minCoeff() > 0.0) || !shape.placement.translation.allFinite())
+        throw InputError(urdf_path, "link " + link_name + ": a collision box needs positive, finite sizes and origin");
+      model.boxes.push_back(shape);
+    }
+  }
   robot.multibody = build_multibody(*urdf_model, urdf_path);
   return robot;
 }

@@ -31,8 +31,8 @@ struct CheckLimits {
   double mu = 0.5;
   double min_normal_force_n = 0.0;
   double zmp_margin_m = 0.0;
-  double sole_length_m = kSoleLengthM;
-  double sole_width_m = kSoleWidthM;
+  double sole_length_m = 0.0;  ///< the sole's rectangle, centred on the sole frame
+  double sole_width_m = 0.0;
   double swing_clearance_m = 0.0;
   double foot_gap_m = 0.0;
   double ground_tolerance_m = kGroundToleranceM;

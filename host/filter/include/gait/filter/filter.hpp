@@ -23,11 +23,12 @@ namespace gait::filter {
 
 /// Refinement rounds after the first solve: 25 → 49 → 97 → 193 collocation points.
 constexpr int kDefaultRefinements = 3;
-/// Human and robot leg lengths for the Froude-similar step time T_human·√(l_robot / l_human): the hip
-/// height of an adult (Winter's anthropometry: 0.53 of a 1.75 m stature) and the Bioloid's hip pitch
-/// axis above the sole (models/bioloid_typea/README.md: 0.2937 − 0.1155 m).
+/// The human leg length for the Froude-similar step time T_human·√(l_robot / l_human): the hip height of
+/// an adult (Winter's anthropometry: 0.53 of a 1.75 m stature). The robot's is its hip pitch axis above
+/// its sole at q = 0 (robotLegLengthM).
 constexpr double kHumanLegLengthM = 0.53 * 1.75;
-constexpr double kRobotLegLengthM = 0.2937 - 0.1155;
+/// The robot's leg length: the height of the right hip pitch axis above the right sole at q = 0.
+double robotLegLengthM(const robot::Robot& robot);
 
 struct FilterOptions {
   StepConfig step;

@@ -70,9 +70,6 @@ constexpr double kGravityM_s2 = 9.81;
 
 /// AX-12A stall torque (ROBOTIS e-manual), the paper's Γmax; the URDF carries the same effort limit.
 constexpr double kAx12StallTorqueNm = 1.5;
-/// The Bioloid foot plate (models/bioloid_typea/README.md, the foot collision box), sole-frame centred.
-constexpr double kSoleLengthM = 0.101;
-constexpr double kSoleWidthM = 0.061;
 
 struct StepConfig {
   double step_s = 1.0;          ///< T, the duration of one single-support step
@@ -91,8 +88,10 @@ struct StepConfig {
   /// F_min as a fraction of the robot's weight: the stance foot must stay firmly loaded, not just touch.
   double min_normal_force_fraction = 0.2;
   double zmp_margin_m = 0.005;  ///< distance the ZMP keeps from the sole's edge
-  double sole_length_m = kSoleLengthM;
-  double sole_width_m = kSoleWidthM;
+  /// The sole's rectangle, centred on the sole frame: the robot's (robot::Leg, its foot's collision box).
+  /// Not a choice: runFilter() and StepProblem set it from the robot they are given.
+  double sole_length_m = 0.0;
+  double sole_width_m = 0.0;
   /// The lowest corner of the swing sole at mid-step: enough to clear a floor seam or a carpet's pile.
   double swing_clearance_m = 0.01;
   /// Height the swing sole's corners keep above the ground at the interior collocation points. 0 asks

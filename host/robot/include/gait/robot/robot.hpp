@@ -30,6 +30,11 @@ struct Leg {
   std::array<int, kLegJointCount> joint{};
   std::string sole_link;  ///< the leg's tip link in the servo map: the sole's bottom centre, z up
   int sole_frame = -1;    ///< the sole's frame in the multibody
+  /// The sole's rectangle, centred on the sole frame along its x (length) and y (width): the foot's
+  /// collision box, the one box on the links fixed to the leg's last joint, whose bottom face holds the
+  /// sole frame.
+  double sole_length_m = 0.0;
+  double sole_width_m = 0.0;
 };
 
 struct Robot {
@@ -56,7 +61,8 @@ struct Robot {
 
 /// Loads the URDF (once), then the servo map checked against it, then the limbs: each limb's joints must
 /// form one chain of the URDF from the root link outwards, ending at its tip link; both legs must exist,
-/// with kLegJointCount joints each; right and left limbs of a kind must have as many joints. Throws
+/// with kLegJointCount joints each and a foot collision box whose bottom face holds the sole frame, and
+/// both soles of one size; right and left limbs of a kind must have as many joints. Throws
 /// InputError naming the faulty file (and the servo map's line).
 Robot load_robot(const std::string& urdf_path, const std::string& servo_map_path);
 

@@ -6,6 +6,7 @@
 /// one source of truth for them. This is the only code that reads a URDF.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,12 +32,20 @@ struct RobotJoint {
   Eigen::Vector3d axis_in_root = Eigen::Vector3d::Zero();
 };
 
+/// A box collision shape of a URDF link.
+struct CollisionBox {
+  std::string link;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< edge lengths along the box's own x, y, z
+  dynamics::SE3 placement;                           ///< the box's centre and axes in the link's frame
+};
+
 /// The revolute joints of a robot, as read from its URDF.
 struct RobotModel {
   std::string source;     ///< the URDF file, as the user named it
   std::string name;       ///< `<robot name=...>`
   std::string root_link;  ///< the link every chain starts from (the floating base)
   std::vector<RobotJoint> joints;  ///< every revolute joint, sorted by name
+  std::vector<CollisionBox> boxes; ///< every box collision shape, links sorted by name
 
   /// The revolute joint called `joint_name`, or nullptr.
   const RobotJoint* find_joint(std::string_view joint_name) const;
