@@ -7,8 +7,8 @@
 /// solved per frame and per leg by projected Levenberg–Marquardt, warm-started from the previous frame,
 /// with two small regularising terms (MarkerIkOptions) for the directions three points per leg do not fix.
 ///
-/// The human and the robot differ in size and proportions, so the markers are first scaled to the robot
-/// (issue 5): in a pelvis frame (origin midway between the hip centres, z up, y towards the left hip), each
+/// The human and the robot differ in size and proportions, so the markers are first scaled to the robot:
+/// in a pelvis frame (origin midway between the hip centres, z up, y towards the left hip), each
 /// leg's hip → knee → ankle → toe chain keeps the human segment directions and takes the robot's segment
 /// lengths, starting from the robot's hip. The torso is held upright: pelvis tilt and list go into the hip
 /// angles, which is what an upright-walking robot needs. The human foot vector (ankle → toe marker) points

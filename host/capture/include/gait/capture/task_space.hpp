@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The task-space reference (issue 6, cost item): rather than copying each human joint angle onto its
+/// The task-space reference: rather than copying each human joint angle onto its
 /// robot joint, take what the human legs do in space and solve the robot's legs for it, per frame:
 ///
 /// - the torso upright (a GaitCycle carries no pelvis coordinates; a walking pelvis tilts and lists by a

@@ -74,7 +74,7 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
 /// optimiser checked no table: its rows are the raw retarget's, with the filtered cells empty.
 std::string seriesCsv(const FilterResult& result);
 
-/// report.json of a filter result (the fields issue 6 lists), pretty-printed, deterministic. `filtered`
+/// report.json of a filter result (the README lists its fields), pretty-printed, deterministic. `filtered`
 /// is null for a run that failed in the optimiser; `table_crc32` is the written table's CRC, null when
 /// no table was written.
 std::string reportJson(const FilterResult& result, const FilterOptions& options);
