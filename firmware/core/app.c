@@ -239,7 +239,7 @@ void app_init(app_t *app, const app_config_t *config) {
   memset(app, 0, sizeof *app);
   app->config = *config;
   app->state = APP_STATE_BOOT;
-  dxl_parser_reset(&app->dxl_parser);
+  dxl_parser_expect(&app->dxl_parser, MONITOR_REPLY_LEN);
   controller_init(&app->controller);
   balance_defaults(&app->balance);
   bank_select(&app->bank);
@@ -391,7 +391,7 @@ static void drain_bus(app_t *app) {
       monitor_on_status(&app->monitor, &packet);
     } else if (result != DXL_PARSE_PENDING) {
       app->stats.dxl_rx_bad++;
-      if (result == DXL_PARSE_BAD_CHECKSUM) monitor_on_corrupt(&app->monitor, packet.id);
+      if (result == DXL_PARSE_BAD_CHECKSUM || result == DXL_PARSE_BAD_LENGTH) monitor_on_corrupt(&app->monitor, packet.id);
     }
   }
 }

@@ -173,7 +173,7 @@ typedef struct app {
   gyro_t gyro;
   monitor_t monitor;
   balance_t balance;
-  dxl_parser_t dxl_parser; /* replies on the Dynamixel bus */
+  dxl_parser_t dxl_parser; /* replies on the Dynamixel bus, LEN bounded by MONITOR_REPLY_LEN */
   controller_t controller; /* the PC link */
   uint8_t tx[PLAYER_PACKET_BYTES_MAX + PLAYER_TAIL_BYTES_MAX]; /* packets other than the player's frame */
 } app_t;

@@ -26,7 +26,7 @@ enum fallback_cause_bit {
   FALLBACK_SERVO_OVERHEAT = 1u << 1, /* ... with the Overheating bit */
   FALLBACK_SERVO_VOLTAGE = 1u << 2,  /* ... with the Input Voltage bit */
   FALLBACK_SERVO_TIMEOUT = 1u << 3,  /* a servo did not answer MONITOR_MISSES_MAX polls in a row */
-  FALLBACK_SERVO_CORRUPT = 1u << 4,  /* ... and what came back from it had a bad checksum */
+  FALLBACK_SERVO_CORRUPT = 1u << 4,  /* ... and what came back from it had a bad checksum or length */
   FALLBACK_BATTERY_LOW = 1u << 5,    /* servo-reported supply below MONITOR_BATTERY_LOW_DV, repeatedly */
   FALLBACK_FALL_TILT = 1u << 6,      /* integrated pitch or roll beyond MONITOR_TILT_LIMIT_DEG */
   FALLBACK_FALL_RATE = 1u << 7,      /* a gyro rate beyond MONITOR_RATE_LIMIT_DPS for several ticks */
@@ -40,6 +40,9 @@ enum fallback_cause_bit {
 #define MONITOR_READ_BYTES (AX_PRESENT_TEMPERATURE + 1u - AX_PRESENT_POSITION)
 #define MONITOR_POLL_BYTES (DXL_OVERHEAD_BYTES + 2u)
 #define MONITOR_REPLY_BYTES (DXL_OVERHEAD_BYTES + MONITOR_READ_BYTES) /* a servo's status reply to it */
+/* The LEN byte of that reply (error, parameters, checksum): the longest one the status parser accepts,
+ * so a corrupted LEN costs its own reply and not the ones behind it. */
+#define MONITOR_REPLY_LEN (MONITOR_READ_BYTES + 2u)
 /* Polls of one servo in a row without an answer before it counts as missing. With 18 joints and an 8 ms
  * tick that is 3 x 18 x 8 = 432 ms, and a reply has a whole round (144 ms) to arrive. */
 #define MONITOR_MISSES_MAX 3u
@@ -106,7 +109,7 @@ void monitor_use_gyro(monitor_t *monitor, const gyro_t *gyro);
 /* Builds the next status READ into out (MONITOR_POLL_BYTES) and returns its length, 0 without joints.
  * The servo it asks was due to answer its previous poll by now: if it did not, that is a miss. */
 size_t monitor_poll(monitor_t *monitor, uint8_t *out, size_t capacity);
-/* A checksum-valid packet from the bus, and a frame with a bad checksum from id. */
+/* A checksum-valid packet from the bus, and a frame with a bad checksum or length from id. */
 void monitor_on_status(monitor_t *monitor, const dxl_packet_t *packet);
 void monitor_on_corrupt(monitor_t *monitor, uint8_t id);
 /* One tick of the gyro: reads both axes, updates rates and tilt, raises the fall and gyro causes. */

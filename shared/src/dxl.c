@@ -52,10 +52,18 @@ size_t dxl_encode_sync_write(uint8_t *out, size_t out_cap, uint8_t start_addr, u
   return total;
 }
 
-void dxl_parser_reset(dxl_parser_t *parser) {
+/* Back to the header search; the LEN bound stays. */
+static void restart(dxl_parser_t *parser) {
   parser->state = WAIT_HEADER1;
   parser->received = 0;
 }
+
+void dxl_parser_expect(dxl_parser_t *parser, uint8_t max_length) {
+  restart(parser);
+  parser->max_length = max_length;
+}
+
+void dxl_parser_reset(dxl_parser_t *parser) { dxl_parser_expect(parser, UINT8_MAX); }
 
 /* The state machine for one byte; inline so that dxl_parser_feed_bytes runs it without a call. */
 static inline dxl_parse_result_t feed_byte(dxl_parser_t *ps, uint8_t byte, dxl_packet_t *packet) {
@@ -74,8 +82,9 @@ static inline dxl_parse_result_t feed_byte(dxl_parser_t *ps, uint8_t byte, dxl_p
       }
       return DXL_PARSE_PENDING;
     case WAIT_LENGTH:
-      if (byte < DXL_LEN_OVERHEAD) {
-        dxl_parser_reset(ps);
+      if (byte < DXL_LEN_OVERHEAD || byte > ps->max_length) {
+        packet->id = ps->id;
+        restart(ps);
         return DXL_PARSE_BAD_LENGTH;
       }
       ps->length = byte;
@@ -100,11 +109,11 @@ static inline dxl_parse_result_t feed_byte(dxl_parser_t *ps, uint8_t byte, dxl_p
       packet->params = ps->params;
       uint8_t expected = (uint8_t)~ps->sum;
       bool ok = expected == byte;
-      dxl_parser_reset(ps);
+      restart(ps);
       return ok ? DXL_PARSE_PACKET : DXL_PARSE_BAD_CHECKSUM;
     }
     default:
-      dxl_parser_reset(ps);
+      restart(ps);
       return DXL_PARSE_PENDING;
   }
 }

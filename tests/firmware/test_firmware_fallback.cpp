@@ -304,6 +304,31 @@ TEST_F(OnTheSimulatedBus, CorruptedRepliesFallBack) {
   EXPECT_GT(app.stats.dxl_rx_bad, 0u);
 }
 
+// Protects the status parser's resynchronisation: one reply whose LEN byte is corrupted on the wire (0xFF
+// announces 253 parameters, the next 18 replies' worth) costs that reply only. Every reply behind it is
+// parsed, so a healthy bus does not read as silent servos, and nothing falls back.
+TEST_F(OnTheSimulatedBus, CorruptLengthCostsOnlyItsOwnReply) {
+  walk();
+  for (int i = 0; i < 40; ++i) step();
+  ASSERT_EQ(app.state, APP_STATE_WALK);
+  const uint8_t id = app.monitor.ids[app.monitor.next]; // the servo this tick polls
+  Ax12Fault fault;
+  fault.corrupt_reply_length = 0xFF;
+  link.bus.servo(id)->set_fault(fault);
+  step();
+  link.bus.servo(id)->set_fault({});
+  const uint32_t replies = app.monitor.replies, bad = app.stats.dxl_rx_bad;
+  // The corrupted reply is drained at the next tick, then one good reply per tick; the last tick's reply
+  // is still on its way.
+  constexpr uint32_t kPolls = 3 * 18;
+  for (uint32_t i = 0; i < kPolls; ++i) step();
+  EXPECT_EQ(app.monitor.replies - replies, kPolls - 1) << "replies lost behind the corrupted LEN";
+  EXPECT_EQ(app.stats.dxl_rx_bad - bad, 1u) << "the corrupted reply is counted, once";
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  EXPECT_EQ(app.fault_log.causes, 0u);
+  for (uint8_t j = 0; j < 18; ++j) EXPECT_EQ(app.monitor.misses[j], 0u) << "joint " << +j;
+}
+
 // Protects the battery check: a supply below 10.0 V, as the servos report it, falls back after a few
 // readings in a row; a single low reading does not.
 TEST_F(OnTheSimulatedBus, LowBatteryFallsBack) {

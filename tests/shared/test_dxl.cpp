@@ -115,3 +115,26 @@ TEST(DxlParser, DropsImpossibleLength) {
   EXPECT_EQ(feed_all(parser, {0xFF, 0xFF, 0x01, 0x01}, packet),
             (std::vector<dxl_parse_result_t>{DXL_PARSE_BAD_LENGTH}));
 }
+
+// A parser bounded by dxl_parser_expect drops a frame whose LEN is above the bound at that byte and
+// finds the next header, so a corrupted LEN cannot swallow the packets behind it; dxl_parser_reset
+// lifts the bound, and the parser's own restarts between packets keep it.
+TEST(DxlParser, ExpectBoundsTheLength) {
+  dxl_parser_t parser;
+  dxl_parser_expect(&parser, 4);
+  dxl_packet_t packet{};
+  auto corrupt = encode(3, 0, {1, 2});
+  corrupt[3] = 0xFF;
+  std::vector<uint8_t> stream = corrupt;
+  for (uint8_t id = 4; id <= 5; ++id) {
+    auto good = encode(id, 0, {7, 8});
+    stream.insert(stream.end(), good.begin(), good.end());
+  }
+  EXPECT_EQ(feed_all(parser, stream, packet),
+            (std::vector<dxl_parse_result_t>{DXL_PARSE_BAD_LENGTH, DXL_PARSE_PACKET, DXL_PARSE_PACKET}));
+  EXPECT_EQ(packet.id, 5);
+  EXPECT_EQ(feed_all(parser, encode(6, 0, {1, 2, 3}), packet), (std::vector<dxl_parse_result_t>{DXL_PARSE_BAD_LENGTH}));
+  EXPECT_EQ(packet.id, 6) << "a dropped frame still names its sender";
+  dxl_parser_reset(&parser);
+  EXPECT_EQ(feed_all(parser, encode(6, 0, {1, 2, 3}), packet), (std::vector<dxl_parse_result_t>{DXL_PARSE_PACKET}));
+}

@@ -481,6 +481,15 @@ TEST(Ax12Faults, CorruptReplyChecksum) {
   EXPECT_EQ(result, DXL_PARSE_BAD_CHECKSUM);
 }
 
+// A servo with a corrupt-length fault sends its frame with the injected LEN byte and the true checksum.
+TEST(Ax12Faults, CorruptReplyLength) {
+  Bus bus;
+  Ax12Fault fault;
+  fault.corrupt_reply_length = 0xFF;
+  bus.servo(kId)->set_fault(fault);
+  EXPECT_EQ(round_trip(bus, instruction(kId, DXL_INST_PING)), (Bytes{0xFF, 0xFF, 0x01, 0xFF, 0x00, 0xFC}));
+}
+
 // Injected error bits appear in the status byte even when the instruction itself succeeds.
 TEST(Ax12Faults, InjectedErrorBitsAreReported) {
   Bus bus;

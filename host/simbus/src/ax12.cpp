@@ -33,6 +33,7 @@ constexpr std::uint16_t kStatusReturnLevelMax = static_cast<std::uint16_t>(Statu
 constexpr std::uint16_t kFlagMax = 1;  // Torque Enable, LED, Lock
 constexpr std::uint16_t kPunchMin = 0x20;  // "Can choose values from 0x20 to 0x3FF"
 constexpr std::uint16_t kWheelModeSpeedMax = 2047;  // bit 10 is the direction in wheel mode
+constexpr std::size_t kLengthByte = 3;  // FF FF ID LEN ...
 
 // Every error bit the protocol defines; bit 7 is always 0 on the wire.
 constexpr std::uint8_t kAllErrorBits = DXL_ERR_INPUT_VOLTAGE | DXL_ERR_ANGLE_LIMIT | DXL_ERR_OVERHEATING |
@@ -382,6 +383,7 @@ std::vector<std::uint8_t> Ax12::encode_status(std::uint8_t id, std::uint8_t erro
   (void)written;
   // The complement of a byte never equals the byte, so the checksum is guaranteed wrong.
   if (fault_.corrupt_reply_checksum) bytes.back() = static_cast<std::uint8_t>(~bytes.back());
+  if (fault_.corrupt_reply_length != 0) bytes[kLengthByte] = fault_.corrupt_reply_length;
   return bytes;
 }
 

@@ -112,7 +112,7 @@ typedef enum {
   DXL_PARSE_PENDING = 0, /* need more bytes */
   DXL_PARSE_PACKET,      /* *packet holds a packet with a valid checksum */
   DXL_PARSE_BAD_CHECKSUM,/* a whole packet arrived with a wrong checksum; *packet has its id */
-  DXL_PARSE_BAD_LENGTH,  /* LEN below 2: the frame was dropped */
+  DXL_PARSE_BAD_LENGTH,  /* LEN below 2, or above the parser's bound: the frame was dropped; *packet has its id */
 } dxl_parse_result_t;
 
 /* Byte-at-a-time parser, for instruction and status packets alike (same framing). A caller that
@@ -121,6 +121,7 @@ typedef struct {
   uint8_t state;
   uint8_t id;
   uint8_t length;
+  uint8_t max_length; /* a LEN above it is refused (dxl_parser_expect); 0xFF after dxl_parser_reset */
   uint8_t inst_or_error;
   uint8_t received;
   uint8_t sum;
@@ -128,6 +129,11 @@ typedef struct {
 } dxl_parser_t;
 
 void dxl_parser_reset(dxl_parser_t *parser);
+/* Resets the parser and, until the next dxl_parser_reset, refuses a frame whose LEN byte is above
+ * max_length (DXL_PARSE_BAD_LENGTH at that byte, then a search for the next header). A reader that knows
+ * the one reply it waits for bounds it so, and a corrupted LEN cannot make the parser take the packets
+ * behind it as parameters. */
+void dxl_parser_expect(dxl_parser_t *parser, uint8_t max_length);
 dxl_parse_result_t dxl_parser_feed(dxl_parser_t *parser, uint8_t byte, dxl_packet_t *packet);
 /* Feeds bytes[0..length) as dxl_parser_feed would one at a time, up to and including the first byte
  * that gives a result other than DXL_PARSE_PENDING. Returns the number of bytes used and sets *result to

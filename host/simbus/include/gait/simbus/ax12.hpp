@@ -99,6 +99,9 @@ struct Ax12Fault {
   bool absent = false;
   // Every status packet goes out with a wrong checksum byte (the controller must detect it).
   bool corrupt_reply_checksum = false;
+  // Non-zero: every status packet goes out with this value in place of its LEN byte (the rest, checksum
+  // included, as for the true length), e.g. a bit flipped on the wire.
+  std::uint8_t corrupt_reply_length = 0;
 };
 
 // A status packet as it leaves the servo.
