@@ -189,7 +189,9 @@ static void dispatch(app_t *app, app_event_t event) {
       crouch_plan(app);
       break;
     case APP_STATE_SAFE:
-      app->torque_off_due = previous == APP_STATE_FALLBACK;
+      /* Torque off on every way in. After a fallback its first broadcast has just gone out; from a bad
+       * table nothing has, and the servos would keep whatever torque they had. */
+      if (previous != APP_STATE_FALLBACK) app->torque_off_sent = 0;
       /* With torque off the joints go wherever they are pushed: the goals sent no longer say where
        * they are, so a later READY reads the present positions again. */
       app->goal_known = false;
@@ -467,7 +469,7 @@ static void fallback(app_t *app) {
 }
 
 static void safe(app_t *app) {
-  if (!app->torque_off_due || app->torque_off_sent >= APP_TORQUE_OFF_SENDS) return;
+  if (app->torque_off_sent >= APP_TORQUE_OFF_SENDS) return;
   const uint8_t off = TORQUE_OFF;
   transmit(app, app->tx, broadcast_write(app, AX_TORQUE_ENABLE, &off, 1u), false);
   app->torque_off_sent++;

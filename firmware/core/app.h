@@ -1,7 +1,7 @@
 /* The application: a state machine over the table player, driven one control tick at a time.
  *
  *   BOOT --table ok--> CALIBRATE --calibrated--> READY --walk--> WALK --stop--> STOPPING --seam--> READY
- *     `--table bad--> SAFE            any moving state --fault--> FALLBACK --crouched--> SAFE
+ *     `--table bad--> SAFE (torque off)   any moving state --fault--> FALLBACK --crouched--> SAFE
  *                                     SAFE --clear--> BOOT
  *
  * CALIBRATE measures the gyro centre while the robot stands still (gyro.h); a walk requested meanwhile
@@ -159,8 +159,7 @@ typedef struct app {
   bool posed;          /* READY has reached the first key: a walk may start */
   bool seam_passed;    /* STOPPING: the last advance wrapped the loop, so this tick plays the first key */
   uint8_t fallback_phase; /* app_fallback_phase_t */
-  bool torque_off_due; /* SAFE after a fallback: torque-off broadcasts still to repeat */
-  uint8_t torque_off_sent;
+  uint8_t torque_off_sent; /* SAFE: torque-off broadcasts sent since it was entered (APP_TORQUE_OFF_SENDS) */
   app_config_t config;
   app_stats_t stats;
   app_fault_log_t fault_log;

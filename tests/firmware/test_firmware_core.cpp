@@ -66,6 +66,14 @@ class FirmwareCore : public ::testing::Test {
 
   // One pass of the real loop: wait for the tick (advancing virtual time), then run it.
   void step() { app_tick(&app, board_tick_wait()); }
+  // SAFE without a table: everything sent is the torque-off broadcast, APP_TORQUE_OFF_SENDS times.
+  void expect_only_torque_off() {
+    std::vector<uint8_t> off(DXL_OVERHEAD_BYTES + 2);
+    const uint8_t params[] = {AX_TORQUE_ENABLE, 0};
+    off.resize(dxl_encode(off.data(), off.size(), DXL_BROADCAST_ID, DXL_INST_WRITE, params, sizeof params));
+    EXPECT_EQ(bus.sent.size(), APP_TORQUE_OFF_SENDS);
+    for (const auto &packet : bus.sent) EXPECT_EQ(packet, off);
+  }
   // Ticks until the app is in `state`, at most `limit` ticks; returns the ticks taken (limit if never).
   int tick_until(app_state_t state, int limit) {
     int n = 0;
@@ -111,7 +119,7 @@ TEST_F(FirmwareCore, EachTickSendsOneSyncWriteOfTheReferenceGoals) {
 }
 
 // Protects the refusal to play a corrupted table: a CRC mismatch leaves the app in SAFE, with the cause
-// recorded, and no walk request (autostart, API, START button) makes it send anything.
+// recorded, and no walk request (autostart, API, START button) makes it send anything but torque off.
 TEST_F(FirmwareCore, BadCrcRefusesToWalk) {
   auto image = fwtest::make_table({});
   image[GT_HEADER_BYTES + 10] ^= 0x01; // one bit of a key position, after sealing
@@ -126,7 +134,7 @@ TEST_F(FirmwareCore, BadCrcRefusesToWalk) {
   board_posix_set_buttons(0);
   for (int i = 0; i < 20; ++i) app_tick(&app, 1);
   EXPECT_EQ(app.state, APP_STATE_SAFE);
-  EXPECT_TRUE(bus.sent.empty());
+  expect_only_torque_off();
   EXPECT_EQ(app.stats.walks_refused, 3u);
   EXPECT_TRUE(board_posix_led(BOARD_LED_MANAGE));
   EXPECT_FALSE(board_posix_led(BOARD_LED_PLAY));
@@ -142,7 +150,7 @@ TEST_F(FirmwareCore, EmptyBankRefusesToWalk) {
   for (int i = 0; i < 5; ++i) app_tick(&app, 1);
   EXPECT_EQ(app.state, APP_STATE_SAFE);
   EXPECT_NE(app.table_status, GT_OK);
-  EXPECT_TRUE(bus.sent.empty());
+  expect_only_torque_off();
 }
 
 // Protects "a button already held at boot is not a press", and START toggling WALK and READY.

@@ -304,6 +304,27 @@ TEST_F(OnTheSimulatedBus, CorruptedRepliesFallBack) {
   EXPECT_GT(app.stats.dxl_rx_bad, 0u);
 }
 
+// Protects torque off from a bad table: SAFE entered at boot, not after a fallback, still switches the
+// torque off on every servo (a previous program may have left it on), and sends nothing else.
+TEST_F(OnTheSimulatedBus, BadTableSwitchesTorqueOff) {
+  image[GT_HEADER_BYTES + 10] ^= 0x01; // one bit of a key position, after sealing
+  ASSERT_TRUE(board_posix_set_table(image.data(), image.size()));
+  std::vector<uint8_t> on(DXL_OVERHEAD_BYTES + 2);
+  const uint8_t params[] = {AX_TORQUE_ENABLE, 1};
+  on.resize(dxl_encode(on.data(), on.size(), DXL_BROADCAST_ID, DXL_INST_WRITE, params, sizeof params));
+  (void)link.bus.feed(on.data(), on.size());
+  for (auto &servo : link.bus.servos()) ASSERT_TRUE(servo.torque_enabled());
+  boot(/*with_gyro=*/false, /*autostart=*/true);
+  for (int i = 0; i < 20; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_SAFE);
+  EXPECT_EQ(app.table_status, GT_ERR_CRC);
+  for (auto &servo : link.bus.servos()) EXPECT_FALSE(servo.torque_enabled()) << "servo " << +servo.id();
+  EXPECT_EQ(link.instructions.size(), APP_TORQUE_OFF_SENDS) << "the torque-off broadcast and nothing else";
+  EXPECT_EQ(link.count(DXL_INST_SYNC_WRITE), 0u);
+  EXPECT_EQ(link.count(DXL_INST_READ), 0u);
+  EXPECT_TRUE(link.bus.goal_position_writes().empty());
+}
+
 // Protects the status parser's resynchronisation: one reply whose LEN byte is corrupted on the wire (0xFF
 // announces 253 parameters, the next 18 replies' worth) costs that reply only. Every reply behind it is
 // parsed, so a healthy bus does not read as silent servos, and nothing falls back.
