@@ -159,6 +159,19 @@ static void crouch_plan(app_t *app) {
 
 /* ---- State changes -------------------------------------------------------------------------------- */
 
+/* What the fallback is about to lower: each joint's Torque Limit as last polled. A servo that shut itself
+ * down reads 0 and so stays down after CLEAR. */
+static void save_torque_limits(app_t *app) {
+  const monitor_t *m = &app->monitor;
+  app->restore_count = app->player.table.joint_count;
+  for (uint8_t j = 0; j < app->restore_count; ++j) {
+    const uint16_t limit = m->known[j] ? m->torque_limit[j] : (uint16_t)APP_TORQUE_LIMIT_DEFAULT;
+    app->restore_id[j] = app->player.table.dxl_id[j];
+    app->restore_data[2u * j] = dxl_lo(limit);
+    app->restore_data[2u * j + 1u] = dxl_hi(limit);
+  }
+}
+
 static void dispatch(app_t *app, app_event_t event) {
   app_state_t next = app_next_state(app->state, event);
   if (event == APP_EVENT_WALK && next != APP_STATE_WALK) app->stats.walks_refused++;
@@ -182,6 +195,8 @@ static void dispatch(app_t *app, app_event_t event) {
       app->seam_passed = false;
       break;
     case APP_STATE_FALLBACK:
+      if (!app->restore_due) save_torque_limits(app); /* not over values still to be written back */
+      app->restore_due = true;
       app->stats.fallbacks++;
       board_buzzer_tone(APP_FAULT_TONE_HZ);
       app->beep_ticks_left = APP_FAULT_BEEP_US / app->tick_us;
@@ -482,6 +497,15 @@ static void output(app_t *app, uint32_t ticks_elapsed, bool just_started) {
     app->stats.tx_busy++;
     if ((app->state == APP_STATE_WALK || app->state == APP_STATE_STOPPING) && !just_started)
       player_advance(&app->player, ticks_elapsed * app->tick_us);
+    return;
+  }
+  if (app->restore_due && (app->state == APP_STATE_CALIBRATE || app->state == APP_STATE_READY)) {
+    /* Cleared after a fallback: Torque Limit back before anything moves (READY's ramp waits a tick). */
+    app->restore_due = false;
+    transmit(app, app->tx,
+             dxl_encode_sync_write(app->tx, PLAYER_PACKET_BYTES_MAX, AX_TORQUE_LIMIT, 2u, app->restore_id,
+                                   app->restore_data, app->restore_count),
+             false);
     return;
   }
   switch (app->state) {

@@ -15,7 +15,8 @@
  * Limit to APP_CROUCH_TORQUE_LIMIT, the joints move from where they were told to be to a protective
  * crouch (app_robot_t) at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause
  * is latched in the fault log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes
- * SAFE back to BOOT.
+ * SAFE back to BOOT, and the first tick after it writes back each servo's Torque Limit as the polls read
+ * it before the fallback (APP_TORQUE_LIMIT_DEFAULT for one never read).
  *
  * Walk and stop come from the START button (a button already held at boot is not a press), from the
  * controller protocol on the PC link (controller.h), or from autostart. app_tick() is the whole per-tick
@@ -87,6 +88,9 @@ enum app_fault_bit {
  * and the crouch's speed. */
 #define APP_CROUCH_TORQUE_LIMIT 300u
 #define APP_CROUCH_SPEED 200u /* servo units per second */
+/* What CLEAR writes back to a servo whose Torque Limit no poll read before the fallback: the AX-12A's
+ * factory Max Torque, which the servo copies into Torque Limit at power-up. */
+#define APP_TORQUE_LIMIT_DEFAULT 1023u
 /* The broadcast that switches torque off is repeated on this many ticks: it gets no reply, so a
  * corrupted copy would go unnoticed. */
 #define APP_TORQUE_OFF_SENDS 3u
@@ -160,6 +164,12 @@ typedef struct app {
   bool seam_passed;    /* STOPPING: the last advance wrapped the loop, so this tick plays the first key */
   uint8_t fallback_phase; /* app_fallback_phase_t */
   uint8_t torque_off_sent; /* SAFE: torque-off broadcasts sent since it was entered (APP_TORQUE_OFF_SENDS) */
+  /* Each servo's Torque Limit before a fallback lowered it, by Dynamixel ID and as SYNC_WRITE data:
+   * written back at the first tick after CLEAR (restore_due), before READY moves. */
+  bool restore_due;
+  uint8_t restore_count;
+  uint8_t restore_id[GT_MAX_JOINTS];
+  uint8_t restore_data[GT_MAX_JOINTS * 2u];
   app_config_t config;
   app_stats_t stats;
   app_fault_log_t fault_log;

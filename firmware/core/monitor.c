@@ -6,12 +6,14 @@
 #include "gait/static_assert.h"
 
 GAIT_STATIC_ASSERT(MONITOR_POLL_BYTES <= DXL_PACKET_BYTES_MAX, "a poll is one packet");
-GAIT_STATIC_ASSERT(MONITOR_READ_BYTES == 8u, "position, speed, load (2 bytes each), voltage, temperature");
+GAIT_STATIC_ASSERT(MONITOR_READ_BYTES == 10u,
+                   "Torque Limit, position, speed, load (2 bytes each), voltage, temperature");
 
 #define US_PER_S 1000000
 #define DDEG_PER_DEG 10
 #define PERCENT 100
 /* Reply layout of the status READ, offsets into its parameters. */
+#define REPLY_TORQUE_LIMIT (AX_TORQUE_LIMIT - MONITOR_READ_ADDRESS)
 #define REPLY_POSITION (AX_PRESENT_POSITION - MONITOR_READ_ADDRESS)
 #define REPLY_VOLTAGE (AX_PRESENT_VOLTAGE - MONITOR_READ_ADDRESS)
 /* Byte offsets in the status READ: FF FF ID LEN INST ADDRESS COUNT CHECKSUM. */
@@ -101,6 +103,7 @@ void monitor_on_status(monitor_t *m, const dxl_packet_t *packet) {
   if (error & DXL_ERR_INPUT_VOLTAGE) raise_servo(m, FALLBACK_SERVO_VOLTAGE, packet->id, error);
   if (packet->param_count != MONITOR_READ_BYTES) return; /* an answer without our data (e.g. an error) */
   m->present[j] = dxl_word(packet->params[REPLY_POSITION], packet->params[REPLY_POSITION + 1u]);
+  m->torque_limit[j] = dxl_word(packet->params[REPLY_TORQUE_LIMIT], packet->params[REPLY_TORQUE_LIMIT + 1u]);
   m->known[j] = true;
   m->voltage_dv = packet->params[REPLY_VOLTAGE];
   if (m->voltage_dv >= MONITOR_BATTERY_LOW_DV) {

@@ -34,10 +34,11 @@ enum fallback_cause_bit {
   FALLBACK_COMMAND = 1u << 9,        /* the PC asked for it (CT_COMMAND_FALLBACK) */
 };
 
-/* The status READ: Present Position .. Present Temperature, so one reply gives the position (READY's
- * starting point), the supply voltage and the temperature. */
-#define MONITOR_READ_ADDRESS AX_PRESENT_POSITION
-#define MONITOR_READ_BYTES (AX_PRESENT_TEMPERATURE + 1u - AX_PRESENT_POSITION)
+/* The status READ: Torque Limit .. Present Temperature, so one reply gives the Torque Limit (what the
+ * clear after a fallback writes back), the position (READY's starting point), the supply voltage and the
+ * temperature. */
+#define MONITOR_READ_ADDRESS AX_TORQUE_LIMIT
+#define MONITOR_READ_BYTES (AX_PRESENT_TEMPERATURE + 1u - MONITOR_READ_ADDRESS)
 #define MONITOR_POLL_BYTES (DXL_OVERHEAD_BYTES + 2u)
 #define MONITOR_REPLY_BYTES (DXL_OVERHEAD_BYTES + MONITOR_READ_BYTES) /* a servo's status reply to it */
 /* The LEN byte of that reply (error, parameters, checksum): the longest one the status parser accepts,
@@ -85,6 +86,7 @@ typedef struct {
   bool corrupt[GT_MAX_JOINTS];        /* a bad-checksum reply from it since its last good one */
   bool known[GT_MAX_JOINTS];          /* present[] holds a reading */
   uint16_t present[GT_MAX_JOINTS];    /* Present Position, servo units */
+  uint16_t torque_limit[GT_MAX_JOINTS]; /* Torque Limit, 0.1 % of the stall torque (known[] as well) */
   uint8_t voltage_dv;                 /* the last Present Voltage reported, 0 before any */
   uint8_t low_voltage_readings;
   uint32_t replies;                   /* status packets from polled servos */

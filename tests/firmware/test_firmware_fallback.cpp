@@ -439,6 +439,40 @@ TEST_F(OnTheSimulatedBus, FaultLogIsClearedOnlyByCommand) {
       << "READY's first goal after the clear is not where the joint was";
 }
 
+// Protects the recovery from a fallback: CLEAR writes back each servo's Torque Limit as the polls read it
+// before the fall (servo 7 was set to 800 beforehand, so it is read, not assumed), before READY moves,
+// so CLEAR -> READY -> WALK walks at full torque and not at the crouch's 30 %.
+TEST_F(OnTheSimulatedBus, ClearRestoresEachServosTorqueLimitBeforeWalkingAgain) {
+  std::vector<uint8_t> limit(DXL_OVERHEAD_BYTES + 3);
+  const uint8_t params[] = {AX_TORQUE_LIMIT, dxl_lo(800), dxl_hi(800)};
+  limit.resize(dxl_encode(limit.data(), limit.size(), 7, DXL_INST_WRITE, params, sizeof params));
+  (void)link.bus.feed(limit.data(), limit.size());
+  auto before = [](const gait::simbus::Ax12 &servo) { return servo.id() == 7 ? 800u : APP_TORQUE_LIMIT_DEFAULT; };
+  walk(/*with_gyro=*/true);
+  for (int i = 0; i < 40; ++i) step();
+  set_gyro(static_cast<uint16_t>(kGyroCentre - 300), kGyroCentre); // a slow fall sideways
+  expect_fallback(FALLBACK_FALL_TILT, 60); // ... which checks Torque Limit 300 on every servo
+  set_gyro(kGyroCentre, kGyroCentre); // picked up, standing still
+  const size_t goals_before = link.bus.goal_position_writes().size();
+  command(CT_COMMAND_CLEAR_FAULTS);
+  step();
+  for (const auto &servo : link.bus.servos())
+    EXPECT_EQ(servo.read_word(AX_TORQUE_LIMIT), before(servo)) << "servo " << +servo.id() << " at the clear";
+  EXPECT_EQ(link.bus.goal_position_writes().size(), goals_before) << "restored before anything moves";
+  ASSERT_LT(tick_until(APP_STATE_READY, 1000), 1000);
+  for (int i = 0; i < 2000 && !app.posed; ++i) step();
+  ASSERT_TRUE(app.posed);
+  app_request_walk(&app);
+  for (int i = 0; i < 200; ++i) step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  EXPECT_EQ(app.stats.fallbacks, 1u);
+  for (const auto &servo : link.bus.servos()) {
+    EXPECT_EQ(servo.read_word(AX_TORQUE_LIMIT), before(servo)) << "servo " << +servo.id() << " walking again";
+    EXPECT_TRUE(servo.torque_enabled()) << "servo " << +servo.id();
+  }
+  for (uint8_t j = 0; j < 18; ++j) EXPECT_EQ(app.monitor.torque_limit[j], before(link.bus.servos()[j])) << "polled";
+}
+
 // Goals the firmware must send at t_us with a pitch and a roll rate (counts from the centre) and the
 // given gains: the table's interpolation plus the documented balance terms, clamped per joint.
 std::vector<uint16_t> balanced_goals(const std::vector<uint8_t> &image, uint32_t t_us, int pitch, int roll,
