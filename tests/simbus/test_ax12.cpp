@@ -490,6 +490,22 @@ TEST(Ax12Faults, CorruptReplyLength) {
   EXPECT_EQ(round_trip(bus, instruction(kId, DXL_INST_PING)), (Bytes{0xFF, 0xFF, 0x01, 0xFF, 0x00, 0xFC}));
 }
 
+// A servo that ignores Torque Limit writes answers them as done but keeps its limit; other registers in
+// the same write still change.
+TEST(Ax12Faults, IgnoredTorqueLimitWriteKeepsTheLimit) {
+  Bus bus;
+  Ax12Fault fault;
+  fault.ignore_torque_limit_writes = true;
+  bus.servo(kId)->set_fault(fault);
+  EXPECT_EQ(round_trip(bus, write_word(kId, AX_TORQUE_LIMIT, 300)), (Bytes{0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC}));
+  EXPECT_EQ(bus.servo(kId)->read_word(AX_TORQUE_LIMIT), 1023u);
+  round_trip(bus, write_word(kId, AX_GOAL_POSITION, 600));
+  EXPECT_EQ(bus.goal_position(kId), 600);
+  bus.servo(kId)->set_fault({});
+  round_trip(bus, write_word(kId, AX_TORQUE_LIMIT, 300));
+  EXPECT_EQ(bus.servo(kId)->read_word(AX_TORQUE_LIMIT), 300u);
+}
+
 // Injected error bits appear in the status byte even when the instruction itself succeeds.
 TEST(Ax12Faults, InjectedErrorBitsAreReported) {
   Bus bus;

@@ -273,6 +273,10 @@ Ax12::WriteOutcome Ax12::apply_write(std::uint8_t start, const std::uint8_t* dat
   WriteOutcome outcome;
   outcome.error_bits = check_write(start, data, count, candidate);
   if (outcome.error_bits != 0) return outcome;
+  if (fault_.ignore_torque_limit_writes) {
+    candidate[AX_TORQUE_LIMIT] = table_[AX_TORQUE_LIMIT];
+    candidate[AX_TORQUE_LIMIT + 1] = table_[AX_TORQUE_LIMIT + 1];
+  }
   table_ = candidate;
   if (overlaps(start, count, AX_GOAL_POSITION, kWord)) {
     outcome.goal_position_written = true;

@@ -102,6 +102,9 @@ struct Ax12Fault {
   // Non-zero: every status packet goes out with this value in place of its LEN byte (the rest, checksum
   // included, as for the true length), e.g. a bit flipped on the wire.
   std::uint8_t corrupt_reply_length = 0;
+  // A write that covers Torque Limit is carried out and answered as usual, but leaves Torque Limit as it
+  // was (e.g. a servo that missed the write): the controller sees it only by reading the limit back.
+  bool ignore_torque_limit_writes = false;
 };
 
 // A status packet as it leaves the servo.
