@@ -137,20 +137,21 @@ static int16_t crouch_offset(const app_crouch_t *crouch, uint8_t dxl_id) {
   return 0;
 }
 
-/* FALLBACK: every joint whose position is known (told or reported) to the crouch; a joint known neither
- * way is left out rather than sent somewhere it may jump to. */
+/* FALLBACK: every joint from the goal the firmware last sent it to the crouch. Without goals sent (a
+ * fault before READY moved, or after torque went off) the robot may be limp: nothing is crouched, and
+ * the fallback only switches torque off. A servo in Alarm Shutdown is left out, so it gets neither a goal
+ * (which would switch its torque on) nor the crouch's Torque Limit (which would re-power it). */
 static void crouch_plan(app_t *app) {
   app_ramp_t *r = &app->ramp;
   r->count = 0;
+  r->steps = 0;
+  if (!app->goal_known) return;
   for (uint8_t j = 0; j < app->player.table.joint_count; ++j) {
-    uint16_t from;
-    if (app->goal_known) from = app->goal[j];
-    else if (app->monitor.known[j]) from = app->monitor.present[j];
-    else continue;
+    if (app->monitor.shutdown[j]) continue;
     const int16_t offset = crouch_offset(&app->config.robot.crouch, app->player.table.dxl_id[j]);
     int32_t to = (int32_t)first_key_goal(app, j) + offset;
     r->joint[r->count] = j;
-    r->from[r->count] = from;
+    r->from[r->count] = app->goal[j];
     r->to[r->count] = (uint16_t)(to < 0 ? 0 : to > (int32_t)AX12A_POSITION_MAX ? (int32_t)AX12A_POSITION_MAX : to);
     r->count++;
   }
@@ -159,17 +160,40 @@ static void crouch_plan(app_t *app) {
 
 /* ---- State changes -------------------------------------------------------------------------------- */
 
-/* What the fallback is about to lower: each joint's Torque Limit as last polled. A servo that shut itself
- * down reads 0 and so stays down after CLEAR. */
+/* What the fallback is about to lower: the Torque Limit of each joint in the crouch, as last polled. Only
+ * these are lowered, so only these are written back on CLEAR. */
 static void save_torque_limits(app_t *app) {
   const monitor_t *m = &app->monitor;
-  app->restore_count = app->player.table.joint_count;
-  for (uint8_t j = 0; j < app->restore_count; ++j) {
+  const app_ramp_t *r = &app->ramp;
+  app->restore_count = r->count;
+  for (uint8_t i = 0; i < r->count; ++i) {
+    const uint8_t j = r->joint[i];
     const uint16_t limit = m->known[j] ? m->torque_limit[j] : (uint16_t)APP_TORQUE_LIMIT_DEFAULT;
-    app->restore_id[j] = app->player.table.dxl_id[j];
-    app->restore_data[2u * j] = dxl_lo(limit);
-    app->restore_data[2u * j + 1u] = dxl_hi(limit);
+    app->restore_id[i] = app->player.table.dxl_id[j];
+    app->restore_data[2u * i] = dxl_lo(limit);
+    app->restore_data[2u * i + 1u] = dxl_hi(limit);
   }
+}
+
+/* READY's check before a walk: every joint's Torque Limit as the polls read it back is the value CLEAR
+ * wrote back to it or, for a servo the last fallback did not lower, not the crouch's. Without polls
+ * there is nothing to read. Runs only on a walk request (at most GT_MAX_JOINTS^2 comparisons). */
+static bool torque_limits_verified(const app_t *app) {
+  const monitor_t *m = &app->monitor;
+  if (!app->config.servo_poll) return true;
+  if (app->restore_due) return false; /* not even written back yet */
+  for (uint8_t j = 0; j < m->joint_count; ++j) {
+    if (!m->known[j]) return false;
+    uint16_t expected = 0;
+    bool restored = false;
+    for (uint8_t i = 0; i < app->restore_count && !restored; ++i) {
+      if (app->restore_id[i] != app->player.table.dxl_id[j]) continue;
+      restored = true;
+      expected = dxl_word(app->restore_data[2u * i], app->restore_data[2u * i + 1u]);
+    }
+    if (restored ? m->torque_limit[j] != expected : m->torque_limit[j] == APP_CROUCH_TORQUE_LIMIT) return false;
+  }
+  return true;
 }
 
 static void dispatch(app_t *app, app_event_t event) {
@@ -195,13 +219,16 @@ static void dispatch(app_t *app, app_event_t event) {
       app->seam_passed = false;
       break;
     case APP_STATE_FALLBACK:
-      if (!app->restore_due) save_torque_limits(app); /* not over values still to be written back */
-      app->restore_due = true;
       app->stats.fallbacks++;
       board_buzzer_tone(APP_FAULT_TONE_HZ);
       app->beep_ticks_left = APP_FAULT_BEEP_US / app->tick_us;
-      app->fallback_phase = APP_FALLBACK_TORQUE_LIMIT;
       crouch_plan(app);
+      if (!app->restore_due) { /* not over values still to be written back */
+        save_torque_limits(app);
+        app->restore_due = app->restore_count > 0u;
+      }
+      /* Nothing to crouch: nothing is lowered, torque goes off at once. */
+      app->fallback_phase = app->ramp.count > 0u ? APP_FALLBACK_TORQUE_LIMIT : APP_FALLBACK_TORQUE_OFF;
       break;
     case APP_STATE_SAFE:
       /* Torque off on every way in. After a fallback its first broadcast has just gone out; from a bad
@@ -473,8 +500,17 @@ static void fallback_torque_off(app_t *app) {
 
 static void fallback(app_t *app) {
   if (app->fallback_phase == APP_FALLBACK_TORQUE_LIMIT) {
-    const uint8_t limit[2] = {dxl_lo(APP_CROUCH_TORQUE_LIMIT), dxl_hi(APP_CROUCH_TORQUE_LIMIT)};
-    transmit(app, app->tx, broadcast_write(app, AX_TORQUE_LIMIT, limit, sizeof limit), false);
+    /* The crouch's joints only: a broadcast would re-power a servo in Alarm Shutdown. */
+    const app_ramp_t *r = &app->ramp;
+    uint8_t ids[GT_MAX_JOINTS];
+    uint8_t data[GT_MAX_JOINTS * 2u];
+    for (uint8_t i = 0; i < r->count; ++i) {
+      ids[i] = app->player.table.dxl_id[r->joint[i]];
+      data[2u * i] = dxl_lo(APP_CROUCH_TORQUE_LIMIT);
+      data[2u * i + 1u] = dxl_hi(APP_CROUCH_TORQUE_LIMIT);
+    }
+    transmit(app, app->tx,
+             dxl_encode_sync_write(app->tx, PLAYER_PACKET_BYTES_MAX, AX_TORQUE_LIMIT, 2u, ids, data, r->count), false);
     app->fallback_phase = APP_FALLBACK_CROUCH;
   } else if (app->fallback_phase == APP_FALLBACK_CROUCH && app->ramp.count > 0u && !ramp_done(&app->ramp)) {
     transmit(app, app->tx, ramp_frame(app), true);
@@ -566,7 +602,8 @@ void app_tick(app_t *app, uint32_t ticks_elapsed) {
     dispatch(app, APP_EVENT_STOP);
     app->walk_request = false; /* a stop cancels a walk still waiting for calibration or the first key */
   } else if (app->walk_request && app->state != APP_STATE_CALIBRATE && !(app->state == APP_STATE_READY && !app->posed)) {
-    dispatch(app, APP_EVENT_WALK);
+    if (app->state == APP_STATE_READY && !torque_limits_verified(app)) app->stats.walks_refused++;
+    else dispatch(app, APP_EVENT_WALK);
     app->walk_request = false;
   }
   app->stop_request = false;

@@ -11,12 +11,15 @@
  * first key; STOPPING plays on to the end of the cycle (the loop seam, where the table starts: double
  * support), then READY. A non-looping table goes to READY at its last key.
  *
- * Fallback (monitor.h lists the causes): the gait stops at once, a broadcast lowers every servo's Torque
- * Limit to APP_CROUCH_TORQUE_LIMIT, the joints move from where they were told to be to a protective
- * crouch (app_robot_t) at APP_CROUCH_SPEED, then torque goes off and the app is SAFE. The cause
- * is latched in the fault log with the tick; only CT_COMMAND_CLEAR_FAULTS clears it, which also takes
- * SAFE back to BOOT, and the first tick after it writes back each servo's Torque Limit as the polls read
- * it before the fallback (APP_TORQUE_LIMIT_DEFAULT for one never read).
+ * Fallback (monitor.h lists the causes): the gait stops at once; the joints the firmware sent goals to,
+ * except servos in Alarm Shutdown (monitor_t.shutdown), get their Torque Limit lowered to
+ * APP_CROUCH_TORQUE_LIMIT and move from their last goal to a protective crouch (app_robot_t) at
+ * APP_CROUCH_SPEED; then torque goes off and the app is SAFE. With no goal sent (the robot may be limp)
+ * nothing is crouched and torque goes off at once. The cause is latched in the fault log with the tick;
+ * only CT_COMMAND_CLEAR_FAULTS clears it, which also takes SAFE back to BOOT, and the first tick after it
+ * writes back each crouched servo's Torque Limit as the polls read it before the fallback
+ * (APP_TORQUE_LIMIT_DEFAULT for one never read). READY refuses a WALK (stats.walks_refused) until every
+ * servo's Torque Limit reads back as written back, or, for one not lowered, not APP_CROUCH_TORQUE_LIMIT.
  *
  * Walk and stop come from the START button (a button already held at boot is not a press), from the
  * controller protocol on the PC link (controller.h), or from autostart. app_tick() is the whole per-tick
@@ -164,8 +167,9 @@ typedef struct app {
   bool seam_passed;    /* STOPPING: the last advance wrapped the loop, so this tick plays the first key */
   uint8_t fallback_phase; /* app_fallback_phase_t */
   uint8_t torque_off_sent; /* SAFE: torque-off broadcasts sent since it was entered (APP_TORQUE_OFF_SENDS) */
-  /* Each servo's Torque Limit before a fallback lowered it, by Dynamixel ID and as SYNC_WRITE data:
-   * written back at the first tick after CLEAR (restore_due), before READY moves. */
+  /* Each crouched servo's Torque Limit before a fallback lowered it, by Dynamixel ID and as SYNC_WRITE
+   * data: written back at the first tick after CLEAR (restore_due), before READY moves, and what READY
+   * reads back before it accepts a WALK. */
   bool restore_due;
   uint8_t restore_count;
   uint8_t restore_id[GT_MAX_JOINTS];

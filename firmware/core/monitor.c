@@ -101,9 +101,11 @@ void monitor_on_status(monitor_t *m, const dxl_packet_t *packet) {
   if (error & DXL_ERR_OVERLOAD) raise_servo(m, FALLBACK_SERVO_OVERLOAD, packet->id, error);
   if (error & DXL_ERR_OVERHEATING) raise_servo(m, FALLBACK_SERVO_OVERHEAT, packet->id, error);
   if (error & DXL_ERR_INPUT_VOLTAGE) raise_servo(m, FALLBACK_SERVO_VOLTAGE, packet->id, error);
+  if (error & MONITOR_ALARM_ERRORS) m->shutdown[j] = true;
   if (packet->param_count != MONITOR_READ_BYTES) return; /* an answer without our data (e.g. an error) */
   m->present[j] = dxl_word(packet->params[REPLY_POSITION], packet->params[REPLY_POSITION + 1u]);
   m->torque_limit[j] = dxl_word(packet->params[REPLY_TORQUE_LIMIT], packet->params[REPLY_TORQUE_LIMIT + 1u]);
+  if (m->torque_limit[j] == 0u) m->shutdown[j] = true;
   m->known[j] = true;
   m->voltage_dv = packet->params[REPLY_VOLTAGE];
   if (m->voltage_dv >= MONITOR_BATTERY_LOW_DV) {

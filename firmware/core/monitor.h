@@ -47,6 +47,8 @@ enum fallback_cause_bit {
 /* Polls of one servo in a row without an answer before it counts as missing. With 18 joints and an 8 ms
  * tick that is 3 x 18 x 8 = 432 ms, and a reply has a whole round (144 ms) to arrive. */
 #define MONITOR_MISSES_MAX 3u
+/* The errors the AX-12A shuts itself down on (factory Alarm Shutdown, 36): it zeroes its Torque Limit. */
+#define MONITOR_ALARM_ERRORS (DXL_ERR_OVERHEATING | DXL_ERR_OVERLOAD)
 /* 3-cell LiPo: 10.0 V (3.33 V per cell) is where the NUKE and cm530-phantom firmwares shut down
  * (reference notes §7); readings are the servos' Present Voltage, in 0.1 V. */
 #define MONITOR_BATTERY_LOW_DV 100u
@@ -87,6 +89,9 @@ typedef struct {
   bool known[GT_MAX_JOINTS];          /* present[] holds a reading */
   uint16_t present[GT_MAX_JOINTS];    /* Present Position, servo units */
   uint16_t torque_limit[GT_MAX_JOINTS]; /* Torque Limit, 0.1 % of the stall torque (known[] as well) */
+  /* In Alarm Shutdown: a status with an Alarm Shutdown bit (MONITOR_ALARM_ERRORS) or a Torque Limit of 0
+   * since monitor_init. The crouch never sends such a servo a goal or a Torque Limit. */
+  bool shutdown[GT_MAX_JOINTS];
   uint8_t voltage_dv;                 /* the last Present Voltage reported, 0 before any */
   uint8_t low_voltage_readings;
   uint32_t replies;                   /* status packets from polled servos */

@@ -101,12 +101,16 @@ class OnTheSimulatedBus : public ::testing::Test {
     for (; app.state != state && n < limit; ++n) step();
     return n;
   }
-  // Boots, reaches READY and the first key, and starts walking.
-  void walk(bool with_gyro = false) {
-    boot(with_gyro);
+  // Ticks to READY and on until READY has reached the first key.
+  void reach_first_key() {
     ASSERT_LT(tick_until(APP_STATE_READY, 1000), 1000);
     for (int i = 0; i < 2000 && !app.posed; ++i) step();
     ASSERT_TRUE(app.posed);
+  }
+  // Boots, reaches READY and the first key, and starts walking.
+  void walk(bool with_gyro = false) {
+    boot(with_gyro);
+    reach_first_key();
     app_request_walk(&app);
     step();
     ASSERT_EQ(app.state, APP_STATE_WALK);
@@ -278,16 +282,21 @@ TEST_F(OnTheSimulatedBus, MissingServoFallsBack) {
 }
 
 // Protects a servo missing from power-up: READY never moves (no position to start from) and falls back.
+// With no goal sent there is nothing to crouch from, so the fallback switches torque off at once: FALLBACK
+// and SAFE are entered on the same tick.
 TEST_F(OnTheSimulatedBus, ServoMissingAtBootNeverMovesAndFallsBack) {
   Ax12Fault fault;
   fault.absent = true;
   link.bus.servo(3)->set_fault(fault);
   boot(false, true);
-  ASSERT_LT(tick_until(APP_STATE_FALLBACK, 200), 200);
+  ASSERT_LT(tick_until(APP_STATE_SAFE, 200), 200);
+  EXPECT_EQ(app.stats.fallbacks, 1u);
   EXPECT_TRUE(app.fault_log.causes & FALLBACK_SERVO_TIMEOUT);
   EXPECT_EQ(app.fault_log.state, APP_STATE_READY);
   EXPECT_EQ(link.count(DXL_INST_SYNC_WRITE), 0u) << "READY moved without every present position";
   step();
+  for (auto &servo : link.bus.servos())
+    if (!servo.fault().absent) EXPECT_FALSE(servo.torque_enabled()) << "servo " << +servo.id();
   EXPECT_FALSE(app.walk_request) << "a fault cancels the walk that was waiting";
   EXPECT_EQ(app.stats.walks_refused, 0u);
 }
@@ -471,6 +480,133 @@ TEST_F(OnTheSimulatedBus, ClearRestoresEachServosTorqueLimitBeforeWalkingAgain) 
     EXPECT_TRUE(servo.torque_enabled()) << "servo " << +servo.id();
   }
   for (uint8_t j = 0; j < 18; ++j) EXPECT_EQ(app.monitor.torque_limit[j], before(link.bus.servos()[j])) << "polled";
+}
+
+// Protects READY's check of the restored Torque Limit: after CLEAR a servo that missed the write-back
+// (it ignores Torque Limit writes, so it still holds the crouch's 300) keeps every WALK request refused,
+// each one counted; once its limit reads back as restored, the walk starts.
+TEST_F(OnTheSimulatedBus, WalkAfterClearWaitsForTheRestoredTorqueLimitReadBack) {
+  walk();
+  for (int i = 0; i < 20; ++i) step();
+  command(CT_COMMAND_FALLBACK);
+  expect_fallback(FALLBACK_COMMAND, 5);
+  ASSERT_EQ(link.bus.servo(4)->read_word(AX_TORQUE_LIMIT), APP_CROUCH_TORQUE_LIMIT);
+  Ax12Fault deaf;
+  deaf.ignore_torque_limit_writes = true;
+  link.bus.servo(4)->set_fault(deaf);
+  command(CT_COMMAND_CLEAR_FAULTS);
+  reach_first_key();
+  EXPECT_EQ(link.bus.servo(4)->read_word(AX_TORQUE_LIMIT), APP_CROUCH_TORQUE_LIMIT) << "the write-back was ignored";
+  const uint32_t refused = app.stats.walks_refused;
+  for (int n = 1; n <= 3; ++n) {
+    app_request_walk(&app);
+    for (int i = 0; i < 20; ++i) step();
+    EXPECT_EQ(app.state, APP_STATE_READY) << "walked with servo 4 at the crouch's Torque Limit";
+    EXPECT_EQ(app.stats.walks_refused, refused + n);
+  }
+  const auto writes = link.bus.goal_position_writes().size();
+  for (int i = 0; i < 20; ++i) step();
+  EXPECT_EQ(link.bus.goal_position_writes().size(), writes) << "READY holds the pose without frames";
+  // The servo takes writes again and someone writes its limit back: read back as restored, WALK starts.
+  link.bus.servo(4)->set_fault({});
+  std::vector<uint8_t> limit(DXL_OVERHEAD_BYTES + 3);
+  const uint8_t params[] = {AX_TORQUE_LIMIT, dxl_lo(APP_TORQUE_LIMIT_DEFAULT), dxl_hi(APP_TORQUE_LIMIT_DEFAULT)};
+  limit.resize(dxl_encode(limit.data(), limit.size(), 4, DXL_INST_WRITE, params, sizeof params));
+  (void)link.bus.feed(limit.data(), limit.size());
+  for (int i = 0; i < 20; ++i) step(); // one round of polls reads it
+  app_request_walk(&app);
+  step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  EXPECT_EQ(app.stats.walks_refused, refused + 3);
+}
+
+// Protects the same check with every servo taking the write-back: CLEAR -> READY -> WALK is accepted at
+// the first request, with every Torque Limit read back as restored.
+TEST_F(OnTheSimulatedBus, WalkAfterClearStartsOnceEveryTorqueLimitReadsBack) {
+  walk();
+  command(CT_COMMAND_FALLBACK);
+  expect_fallback(FALLBACK_COMMAND, 5);
+  command(CT_COMMAND_CLEAR_FAULTS);
+  reach_first_key();
+  app_request_walk(&app);
+  step();
+  EXPECT_EQ(app.state, APP_STATE_WALK);
+  EXPECT_EQ(app.stats.walks_refused, 0u);
+  for (uint8_t j = 0; j < 18; ++j) EXPECT_EQ(app.monitor.torque_limit[j], APP_TORQUE_LIMIT_DEFAULT) << "joint " << +j;
+}
+
+// Protects a limp robot from the crouch: a fault in READY before any goal was sent (17 of 18 positions
+// read, nothing moved yet) sends no goal, no Torque Limit and no Torque Enable but the torque-off
+// broadcast, although those positions are known; the servos stay limp and where they were.
+TEST_F(OnTheSimulatedBus, FaultBeforeAnyGoalSwitchesTorqueOffWithoutCrouching) {
+  for (auto &servo : link.bus.servos()) servo.set_present_position(static_cast<uint16_t>(300 + 20 * servo.id()));
+  boot(false, false);
+  ASSERT_LT(tick_until(APP_STATE_READY, 100), 100);
+  auto known = [&] { return std::count(app.monitor.known, app.monitor.known + 18, true); };
+  for (int i = 0; i < 40 && known() < 17; ++i) step();
+  ASSERT_EQ(known(), 17);
+  ASSERT_FALSE(app.goal_known);
+  const size_t sent = link.instructions.size();
+  app.fallback_request = true; // as the PC command would, before READY's first ramp step
+  step();
+  ASSERT_LT(tick_until(APP_STATE_SAFE, 10), 10);
+  for (int i = 0; i < 10; ++i) step();
+  EXPECT_TRUE(app.fault_log.causes & FALLBACK_COMMAND);
+  EXPECT_TRUE(link.bus.goal_position_writes().empty()) << "crouched a limp robot from reported positions";
+  for (size_t k = sent; k < link.instructions.size(); ++k) {
+    const auto &p = link.instructions[k];
+    if (p[4] == DXL_INST_READ) continue; // READY's poll on the tick that fell back
+    EXPECT_EQ(p[2], DXL_BROADCAST_ID);
+    EXPECT_EQ(p[4], DXL_INST_WRITE);
+    EXPECT_EQ(p[5], AX_TORQUE_ENABLE);
+    EXPECT_EQ(p[6], 0u) << "only torque off";
+  }
+  for (auto &servo : link.bus.servos()) {
+    EXPECT_FALSE(servo.torque_enabled()) << "servo " << +servo.id();
+    EXPECT_EQ(servo.read_word(AX_TORQUE_LIMIT), APP_TORQUE_LIMIT_DEFAULT) << "lowered, never to be written back";
+    EXPECT_EQ(servo.present_position(), 300 + 20 * servo.id()) << "servo " << +servo.id() << " moved";
+  }
+  EXPECT_EQ(app.restore_count, 0u);
+}
+
+// Protects a servo in Alarm Shutdown from the crouch: overheating while walking (Alarm Shutdown zeroes its
+// Torque Limit) falls back, and the crouch sends it no goal and no Torque Limit (neither broadcast nor in
+// a SYNC_WRITE), so it stays unpowered; every other servo crouches at the lowered limit. Its alarm
+// clearing during the crouch changes nothing. After CLEAR it is not written back either.
+TEST_F(OnTheSimulatedBus, CrouchNeverRepowersAServoInAlarmShutdown) {
+  walk();
+  for (int i = 0; i < 20; ++i) step();
+  Ax12Fault hot;
+  hot.error_bits = DXL_ERR_OVERHEATING;
+  link.bus.servo(13)->set_fault(hot); // a knee
+  ASSERT_LT(tick_until(APP_STATE_FALLBACK, 40), 40);
+  EXPECT_TRUE(app.fault_log.causes & FALLBACK_SERVO_OVERHEAT);
+  link.bus.servo(13)->set_fault({}); // cooled down at once: a write of Torque Limit would re-power it
+  const size_t sent = link.instructions.size();
+  const size_t goals = link.bus.goal_position_writes().size();
+  ASSERT_LT(tick_until(APP_STATE_SAFE, 500), 500);
+  for (int i = 0; i < 5; ++i) step();
+  for (size_t k = sent; k < link.instructions.size(); ++k) {
+    const auto &p = link.instructions[k];
+    if (p[4] == DXL_INST_WRITE) {
+      EXPECT_EQ(p[2], DXL_BROADCAST_ID);
+      EXPECT_EQ(p[5], AX_TORQUE_ENABLE) << "a broadcast write other than torque off";
+      EXPECT_EQ(p[6], 0u);
+    } else if (p[4] == DXL_INST_SYNC_WRITE) {
+      const uint8_t length = p[6];
+      for (size_t b = 7; b + length < p.size(); b += 1u + length)
+        EXPECT_NE(p[b], 13u) << "SYNC_WRITE at address " << +p[5] << " to the servo in Alarm Shutdown";
+    }
+  }
+  const auto &writes = link.bus.goal_position_writes();
+  ASSERT_GT(writes.size(), goals) << "the others crouched";
+  for (size_t i = goals; i < writes.size(); ++i) EXPECT_NE(writes[i].id, 13u);
+  EXPECT_EQ(link.bus.goal_position(14).value_or(0), first_key(13) - 120) << "the other knee crouched";
+  EXPECT_EQ(link.bus.servo(13)->read_word(AX_TORQUE_LIMIT), 0u) << "re-powered";
+  EXPECT_EQ(link.bus.servo(14)->read_word(AX_TORQUE_LIMIT), APP_CROUCH_TORQUE_LIMIT);
+  for (auto &servo : link.bus.servos()) EXPECT_FALSE(servo.torque_enabled()) << "servo " << +servo.id();
+  for (uint8_t i = 0; i < app.restore_count; ++i) EXPECT_NE(app.restore_id[i], 13u) << "written back on CLEAR";
+  EXPECT_EQ(app.restore_count, 17u);
 }
 
 // Goals the firmware must send at t_us with a pitch and a roll rate (counts from the centre) and the
