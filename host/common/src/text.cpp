@@ -1,6 +1,7 @@
 #include "gait/common/text.hpp"
 
 #include <charconv>
+#include <sstream>
 #include <system_error>
 
 namespace gait {
@@ -76,6 +77,13 @@ std::optional<long long> parse_integer(std::string_view token) {
   const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
   if (token.empty() || error != std::errc() || end != token.data() + token.size()) return std::nullopt;
   return value;
+}
+
+std::string fixed_text(double value, int decimals) {
+  std::ostringstream text;
+  text.precision(decimals);
+  text << std::fixed << value;
+  return text.str();
 }
 
 std::string quoted(std::string_view token) {

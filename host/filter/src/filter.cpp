@@ -7,6 +7,7 @@
 
 #include "gait/common/angles.hpp"
 #include "gait/common/json.hpp"
+#include "gait/common/text.hpp"
 #include "gait/dynamics/kinematics.hpp"
 #include "gait/filter/reference.hpp"
 #include "gait/filter/stride_table.hpp"
@@ -30,12 +31,6 @@ constexpr double kTighteningFraction = 0.02;
 /// requested one would no longer describe the robot, only the optimiser's struggle.
 constexpr double kTorqueMarginMax = 0.9;
 constexpr double kFrictionFloorFraction = 0.1;
-
-std::string fixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
 
 // A symmetric crouch held still: it meets the mirror conditions and the swing sole lies flat at t = 0,
 // whatever the reference looks like. The solver then moves the weight over the stance foot.
@@ -123,12 +118,12 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
     StepProblem problem(robot, config, reference.step_function());
     say("filter: round " + std::to_string(round) + ", " + std::to_string(problem.variable_count()) + " variables, " +
         std::to_string(config.collocation_points) + " collocation points, torque margin " +
-        fixed(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed(1000 * config.zmp_margin_m, 1) +
-        " mm, swing sole height margin " + fixed(1000 * config.swing_height_margin_m, 1) + " mm");
+        fixed_text(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed_text(1000 * config.zmp_margin_m, 1) +
+        " mm, swing sole height margin " + fixed_text(1000 * config.swing_height_margin_m, 1) + " mm");
     const ProgressCallback progress = [&](const SolveProgress& p) {
       if (p.evaluation % kLogEvery == 0 || p.evaluation == 1)
-        say("filter:   iteration " + std::to_string(p.evaluation) + "  cost " + fixed(p.cost, 6) + " rad²  largest violation " +
-            fixed(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
+        say("filter:   iteration " + std::to_string(p.evaluation) + "  cost " + fixed_text(p.cost, 6) + " rad²  largest violation " +
+            fixed_text(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
     };
     bool from_reference = x.empty();
     if (from_reference) x = problem.reference_fit();
@@ -136,14 +131,14 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
     result.total_evaluations += solution.evaluations;
     result.total_solve_time_s += solution.solve_time_s;
     if (!solution.feasible && from_reference) {
-      say("filter: no feasible step from the reference (largest violation " + fixed(solution.max_violation, 4) +
+      say("filter: no feasible step from the reference (largest violation " + fixed_text(solution.max_violation, 4) +
           "); restarting from a symmetric crouch");
       solution = solveStep(problem, crouchStart(problem), options.solver, progress);
       result.total_evaluations += solution.evaluations;
       result.total_solve_time_s += solution.solve_time_s;
     }
     say("filter: " + solution.status + " after " + std::to_string(solution.evaluations) + " evaluations, " +
-        fixed(solution.solve_time_s, 2) + " s, cost " + fixed(solution.cost, 6) + " rad²");
+        fixed_text(solution.solve_time_s, 2) + " s, cost " + fixed_text(solution.cost, 6) + " rad²");
     result.solution = solution;
     result.final_config = config;
     result.refinements_used = round;
@@ -160,7 +155,7 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
         const bool model_joint = worst->kind == ConstraintKind::kTorque;
         text << " of " << robot.coordinate_name(model_joint ? worst->joint : problem.leg_model_index()[worst->joint]);
       }
-      if (worst != nullptr && worst->time_s >= 0.0) text << " at t = " << fixed(worst->time_s, 3) << " s";
+      if (worst != nullptr && worst->time_s >= 0.0) text << " at t = " << fixed_text(worst->time_s, 3) << " s";
       if (worst != nullptr) text << ", " << v * worst->scale << " " << worst->unit << " beyond its limit";
       result.failure = text.str();
       return result;

@@ -10,6 +10,7 @@
 
 #include "gait/common/angles.hpp"
 #include "gait/common/error.hpp"
+#include "gait/common/text.hpp"
 #include "gait/motion/gait_cycle.hpp"
 
 namespace gait::retarget {
@@ -43,20 +44,13 @@ std::string vector_text(const Eigen::Vector3d& v) {
   return text.str();
 }
 
-std::string number_text(double value, int decimals) {
-  std::ostringstream text;
-  text.precision(decimals);
-  text << std::fixed << value;
-  return text.str();
-}
-
 // +1 or −1: the direction of the robot joint relative to the human coordinate, from the URDF's axis.
 int joint_sign(const robot::RobotJoint& joint, const Eigen::Vector3d& human_axis, std::string_view coordinate,
                const std::string& urdf_source) {
   const double alignment = joint.axis_in_root.dot(human_axis);
   if (std::abs(alignment) < std::cos(rad_from_deg(kAxisToleranceDeg)))
     throw InputError(urdf_source, "joint " + joint.name + ": axis " + vector_text(joint.axis_in_root) +
-                                      " at q = 0 is more than " + number_text(kAxisToleranceDeg, 0) +
+                                      " at q = 0 is more than " + fixed_text(kAxisToleranceDeg, 0) +
                                       " deg away from the axis of the human " + std::string(coordinate) + ", ±" +
                                       vector_text(human_axis));
   return alignment > 0.0 ? 1 : -1;
@@ -166,9 +160,9 @@ RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot
     clamp_to_limits(knots, joint.limits, clamped, worst_excess_rad);
     if (clamped > 0) {
       result.warnings.push_back(joint.name + ": " + std::to_string(clamped) + " of " + std::to_string(knots.size()) +
-                                " samples beyond the joint limits [" + number_text(deg_from_rad(joint.limits.lower_rad), 1) +
-                                ", " + number_text(deg_from_rad(joint.limits.upper_rad), 1) +
-                                "] deg, clamped (at most " + number_text(deg_from_rad(worst_excess_rad), 2) +
+                                " samples beyond the joint limits [" + fixed_text(deg_from_rad(joint.limits.lower_rad), 1) +
+                                ", " + fixed_text(deg_from_rad(joint.limits.upper_rad), 1) +
+                                "] deg, clamped (at most " + fixed_text(deg_from_rad(worst_excess_rad), 2) +
                                 " deg beyond)");
     }
     result.joints.push_back(
@@ -185,9 +179,9 @@ RobotTrajectory retarget(const motion::Motion& stride, const robot::Robot& robot
     const robot::RobotJoint& joint = *robot.model.find_joint(trajectory.joint);
     const double peak_rad_s = trajectory.spline.peak_speed();
     if (peak_rad_s > joint.limits.velocity_rad_s)
-      result.warnings.push_back(joint.name + ": needs " + number_text(peak_rad_s, 2) + " rad/s at a " +
-                                number_text(result.period_s, 3) + " s stride, above its " +
-                                number_text(joint.limits.velocity_rad_s, 2) + " rad/s limit");
+      result.warnings.push_back(joint.name + ": needs " + fixed_text(peak_rad_s, 2) + " rad/s at a " +
+                                fixed_text(result.period_s, 3) + " s stride, above its " +
+                                fixed_text(joint.limits.velocity_rad_s, 2) + " rad/s limit");
   }
   return result;
 }

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "gait/common/error.hpp"
+#include "gait/common/text.hpp"
 #include "gait/table.h"
 #include "gait/table/writer.hpp"
 #include "gait/table/setting_error.hpp"
@@ -14,13 +14,6 @@ namespace gait::table {
 namespace {
 
 constexpr double kMicrosPerSecond = 1e6;
-
-std::string fixed_text(double value, int decimals) {
-  std::ostringstream text;
-  text.precision(decimals);
-  text << std::fixed << value;
-  return text.str();
-}
 
 std::size_t bank_segments_max(std::size_t joint_count) {
   return (GT_TABLE_BYTES_MAX - GT_HEADER_BYTES) / GT_KEY_BYTES(joint_count) - 1;

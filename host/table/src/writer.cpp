@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 #include "gait/common/error.hpp"
+#include "gait/common/text.hpp"
 #include "gait/table.h"
 
 namespace gait::table {
@@ -15,13 +15,6 @@ constexpr double kMicrosPerSecond = 1e6;
 constexpr double kPositionScale = GT_POS_ONE;             // Q4
 constexpr double kVelocityScale = 1 << GT_VEL_FRAC_BITS;  // Q2
 constexpr double kVelocityMaxQ = std::numeric_limits<std::int16_t>::max();
-
-std::string fixed_text(double value, int decimals) {
-  std::ostringstream text;
-  text.precision(decimals);
-  text << std::fixed << value;
-  return text.str();
-}
 
 std::int16_t position_q(const robot::ServoChannel& channel, double q_rad, double t_s, const std::string& servo_source) {
   const double units = channel.units_from_rad(q_rad);

@@ -34,6 +34,9 @@ std::optional<long long> parse_integer(std::string_view token);
 /// A token quoted for an error message, cut to a readable length: `'abc'`.
 std::string quoted(std::string_view token);
 
+/// `value` with `decimals` digits after the point, for messages and summaries: fixed_text(1.5, 2) is "1.50".
+std::string fixed_text(double value, int decimals);
+
 /// `a, b, c`.
 std::string join(const std::vector<std::string>& items, std::string_view separator);
 
