@@ -38,7 +38,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(NLopt REQUIRED)
-find_package(Bullet REQUIRED)
+# Bullet: found by host/physics (the double-precision libraries).
 find_package(GTest REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 

@@ -7,7 +7,7 @@ add_library(gait_simbus STATIC
   src/pty_server.cpp)
 target_include_directories(gait_simbus PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 # The packet codec is the project's shared C one (gait/dxl.h); the simulator must not grow its own.
-target_link_libraries(gait_simbus PUBLIC gait_shared)
+target_link_libraries(gait_simbus PUBLIC gait_shared gait_common)
 target_compile_features(gait_simbus PUBLIC cxx_std_17)
 
 add_executable(gait-simbus simbus_main.cpp)

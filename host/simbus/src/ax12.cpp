@@ -127,6 +127,7 @@ bool answers(StatusReturnLevel level, std::uint8_t instruction) {
 
 constexpr double kMicrosecondsPerSecond = 1e6;
 constexpr double kPositionUnitsPerDegree = AX12A_POSITION_MAX / AX12A_RANGE_DEG;
+constexpr double kDecivoltsPerVolt = 10.0;
 
 }  // namespace
 
@@ -419,8 +420,50 @@ Reception Ax12::receive(const dxl_packet_t& packet, bool checksum_ok) {
   return reception;
 }
 
+Ax12Drive Ax12::drive(double horn_units) const {
+  Ax12Drive command;
+  command.supply_volts = supply_voltage_dv_ / kDecivoltsPerVolt;
+  const double torque_limit = read_word(AX_TORQUE_LIMIT) / static_cast<double>(kTenBitMax);
+  command.powered = torque_enabled() && torque_limit > 0.0 && joint_mode();
+  if (!command.powered) return command;
+  // The controller sees its 10-bit sensor, not the horn itself.
+  const double sensed = std::clamp(std::round(horn_units), 0.0, static_cast<double>(AX12A_POSITION_MAX));
+  const double error_units = goal_position() - sensed;
+  // Counter-clockwise (position increasing) errors use the CCW margin and slope, clockwise the CW ones.
+  const bool ccw = error_units > 0;
+  const double margin = table_[ccw ? AX_CCW_COMPLIANCE_MARGIN : AX_CW_COMPLIANCE_MARGIN];
+  const double slope = std::max<double>(1.0, table_[ccw ? AX_CCW_COMPLIANCE_SLOPE : AX_CW_COMPLIANCE_SLOPE]);
+  if (std::abs(error_units) <= margin) return command;  // brake: duty 0
+  const double punch = read_word(AX_PUNCH) / static_cast<double>(kTenBitMax);
+  const double magnitude = std::min(torque_limit, std::max(punch, std::abs(error_units) / slope));
+  command.duty = std::copysign(magnitude, error_units);
+  return command;
+}
+
+void Ax12::set_horn(double horn_units, double speed_units_per_s, const Ax12Drive& drive) {
+  horn_under_physics_ = true;
+  position_units_ = std::clamp(horn_units, 0.0, static_cast<double>(AX12A_POSITION_MAX));
+  const auto position = static_cast<std::uint16_t>(std::lround(position_units_));
+  write_word(AX_PRESENT_POSITION, position);
+  if (!torque_enabled()) write_word(AX_GOAL_POSITION, position);
+  // Present Speed: 0.111 rpm per unit, bit 10 set for clockwise.
+  const double rpm = std::abs(speed_units_per_s) / kPositionUnitsPerDegree / ax12_physics::kDegreesPerRevolution *
+                     ax12_physics::kSecondsPerMinute;
+  auto speed = static_cast<std::uint16_t>(
+      std::min<long>(std::lround(rpm / ax12_physics::kMovingSpeedRpmPerUnit), kTenBitMax));
+  if (speed_units_per_s < 0 && speed != 0) speed = static_cast<std::uint16_t>(speed | ax12_physics::kDirectionBitCw);
+  write_word(AX_PRESENT_SPEED, speed);
+  auto load = static_cast<std::uint16_t>(std::min<long>(std::lround(std::abs(drive.duty) * kTenBitMax), kTenBitMax));
+  if (drive.duty < 0 && load != 0) load = static_cast<std::uint16_t>(load | ax12_physics::kDirectionBitCw);
+  write_word(AX_PRESENT_LOAD, load);
+  // Moving: the servo is still working toward its goal (outside its margin) or the horn still turns.
+  const double margin = std::max(table_[AX_CW_COMPLIANCE_MARGIN], table_[AX_CCW_COMPLIANCE_MARGIN]);
+  table_[AX_MOVING] = drive.powered && (std::abs(goal_position() - position) > margin || speed != 0) ? 1 : 0;
+}
+
 void Ax12::step(std::uint32_t dt_us) {
   raise_alarms(static_cast<std::uint8_t>(standing_errors() | last_instruction_errors_));
+  if (horn_under_physics_) return;
 
   std::uint16_t present_speed = 0;
   const bool driven = torque_enabled() && read_word(AX_TORQUE_LIMIT) > 0 && joint_mode();

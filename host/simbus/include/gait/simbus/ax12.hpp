@@ -27,9 +27,12 @@
 //   * Lock can only be cleared by power_cycle(); writing 0 to a set Lock is a Range error.
 //   * Moving Speed above 1023 is a Range error in joint mode; 0..2047 is accepted in wheel mode
 //     (CW and CCW limits both 0), where the horn is not simulated at all.
-//   * Present Load stays 0: the model has no load. Overload can only be injected (Ax12Fault).
-//   * Compliance margins and slopes and Punch are stored and range-checked but do not shape the motion:
-//     the horn slews at constant speed and stops exactly on the goal.
+//   * On its own (no physics), the horn slews at constant speed and stops exactly on the goal; Present
+//     Load stays 0 and compliance margins, slopes and Punch are stored but do not shape the motion.
+//     Overload can only be injected (Ax12Fault).
+//   * Under a physics simulation (host/physics), the simulation calls drive() for the motor command and
+//     set_horn() with where the horn is: Present Position, Speed, Load and Moving then come from the
+//     physics, and step() leaves the horn alone. The controller law is in drive(); see ax12_drive.hpp.
 //   * RESET restores the factory EEPROM including ID 1 (two servos reset on one bus then collide).
 //   * Baud Rate is stored only; the simulator talks at whatever rate the byte stream arrives.
 #ifndef GAIT_SIMBUS_AX12_HPP
@@ -42,6 +45,7 @@
 #include <vector>
 
 #include "gait/dxl.h"
+#include "gait/simbus/ax12_drive.hpp"
 
 namespace gait::simbus {
 
@@ -132,6 +136,16 @@ class Ax12 {
   // arrived whole but with a bad checksum: it is not executed, and the addressed servo reports it.
   Reception receive(const dxl_packet_t& packet, bool checksum_ok);
 
+  // The motor command the servo's controller gives for a horn at horn_units (fractional servo units, as
+  // the physics has it): what its control table (Torque Enable, Torque Limit, compliance, Punch, Goal
+  // Position) makes of the position its sensor reads. See ax12_drive.hpp.
+  Ax12Drive drive(double horn_units) const;
+  // Where the physics has put the horn (servo units, units per second) and the drive it ran on: sets
+  // Present Position (quantised), Present Speed, Present Load (the drive's duty) and Moving, and hands the
+  // horn to the physics for good: step() no longer moves it.
+  void set_horn(double horn_units, double speed_units_per_s, const Ax12Drive& drive);
+  bool horn_under_physics() const { return horn_under_physics_; }
+
   // Advances the horn by dt_us of simulated time: it moves toward Goal Position at Moving Speed (0 = as
   // fast as it can), capped by the no-load speed at the present voltage, while torque is on.
   void step(std::uint32_t dt_us);
@@ -206,6 +220,7 @@ class Ax12 {
   // Limit at 0 under Alarm Shutdown) until the next such instruction, e.g. a fresh Torque Limit write.
   std::uint8_t last_instruction_errors_ = 0;
   bool alarm_led_blinking_ = false;
+  bool horn_under_physics_ = false;
   Ax12Fault fault_;
 };
 

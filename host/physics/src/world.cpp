@@ -1,0 +1,415 @@
+#include "gait/physics/world.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "gait/dynamics/center_of_mass.hpp"
+#include "gait/dynamics/kinematics.hpp"
+
+static_assert(sizeof(btScalar) == sizeof(double), "the physics check needs Bullet in double precision");
+
+namespace gait::physics {
+namespace {
+
+constexpr double kMicrosecondsPerSecond = 1e6;
+// Rounded box edges (Bullet's collision margin): small against the 9 mm sole, large enough for the
+// box–box detector to stay robust.
+constexpr double kBoxMarginM = 0.0005;
+// The floor: a static box whose top face is the plane z = 0, large enough for any walk.
+constexpr double kFloorHalfExtentM = 50.0;
+constexpr double kFloorHalfThicknessM = 0.5;
+// Collision groups: the robot's boxes touch the floor only.
+constexpr int kFloorGroup = 1;
+constexpr int kRobotGroup = 2;
+
+btVector3 bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d eigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btMatrix3x3 bt(const Eigen::Matrix3d& m) {
+  return {m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2)};
+}
+Eigen::Matrix3d eigen(const btMatrix3x3& m) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out(r, c) = m[r][c];
+  return out;
+}
+btTransform bt(const dynamics::SE3& placement) { return btTransform(bt(placement.rotation), bt(placement.translation)); }
+dynamics::SE3 se3(const btTransform& t) { return {eigen(t.getBasis()), eigen(t.getOrigin())}; }
+
+// A body's principal inertial frame in its own (joint) frame: Bullet wants a diagonal inertia about the
+// centre of mass.
+struct Principal {
+  btTransform body_from_inertial;
+  btVector3 diagonal;
+};
+
+Principal principal_frame(const dynamics::Inertia& inertia) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia.inertia_com_kg_m2);
+  Eigen::Matrix3d axes = solver.eigenvectors();
+  if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+  // A massless body (none on the Bioloid) still needs a positive inertia for Bullet's articulated solve.
+  constexpr double kMinInertia = 1e-9;
+  const Eigen::Vector3d d = solver.eigenvalues().cwiseMax(kMinInertia);
+  return {btTransform(bt(axes), bt(inertia.com_m)), bt(d)};
+}
+
+// Bullet files a joint constraint under the simulation island of its link's own collider and drops it
+// when the link has none (most of the Bioloid's links carry no box); every link of one multibody is in
+// the base's island, so the constraints here name that one.
+int base_island(const btMultiBody* body) {
+  const btMultiBodyLinkCollider* collider = body->getBaseCollider();
+  return collider != nullptr ? collider->getIslandTag() : -1;
+}
+
+// A mechanical stop of a joint (the URDF limits), filed under the base's island.
+class StopConstraint final : public btMultiBodyJointLimitConstraint {
+ public:
+  StopConstraint(btMultiBody* body, int link, double lower_rad, double upper_rad)
+      : btMultiBodyJointLimitConstraint(body, link, lower_rad, upper_rad) {}
+  int getIslandIdA() const override { return base_island(m_bodyA); }
+  int getIslandIdB() const override { return base_island(m_bodyB); }
+};
+
+// The joint drive, solved with the contacts: one row on the joint's velocity whose impulse is
+// damping × step × (target − velocity at the end of the step) — a soft constraint with compliance
+// 1 / (damping × step), so the servo's torque–speed line is integrated implicitly.
+class DriveConstraint final : public btMultiBodyJointMotor {
+ public:
+  DriveConstraint(btMultiBody* body, int link) : btMultiBodyJointMotor(body, link, 0, 0.0, 0.0) { finalizeMultiDof(); }
+
+  JointDrive drive;
+
+  int getIslandIdA() const override { return base_island(m_bodyA); }
+  int getIslandIdB() const override { return base_island(m_bodyB); }
+
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    if (!drive.engaged || drive.damping_nm_s_per_rad <= 0.0) return;
+    if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
+    if (m_numDofsFinalized != m_jacSizeBoth) return;
+    btMultiBodySolverConstraint& row = rows.expandNonInitializing();
+    const btVector3 zero(0, 0, 0);
+    const double step_s = info.m_timeStep;
+    const double velocity = fillMultiBodyConstraint(row, data, jacobianA(0), jacobianB(0), zero, zero, zero, zero, 0.0,
+                                                    info, drive.min_torque_nm * step_s, drive.max_torque_nm * step_s,
+                                                    false, 1.0, false, drive.target_velocity_rad_s);
+    row.m_orgConstraint = this;
+    row.m_orgDofIndex = 0;
+    if (row.m_jacDiagABInv <= 0.0) return;  // a joint the solver cannot move (never on a tree)
+    const double response = 1.0 / row.m_jacDiagABInv;  // J M^-1 J^T
+    const double compliance = 1.0 / (drive.damping_nm_s_per_rad * step_s);
+    const double inverse = 1.0 / (response + compliance);
+    row.m_jacDiagABInv = inverse;
+    row.m_rhs = (drive.target_velocity_rad_s - velocity) * inverse;
+    row.m_cfm = compliance * inverse;
+  }
+};
+
+}  // namespace
+
+struct World::Bullet {
+  btDefaultCollisionConfiguration configuration;
+  btCollisionDispatcher dispatcher{&configuration};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
+
+  btBoxShape floor_shape{btVector3(kFloorHalfExtentM, kFloorHalfExtentM, kFloorHalfThicknessM)};
+  std::unique_ptr<btRigidBody> floor;
+
+  std::unique_ptr<btMultiBody> body;
+  std::vector<Principal> principal;  // per multibody body
+  std::vector<std::unique_ptr<btBoxShape>> boxes;
+  std::vector<std::unique_ptr<btCompoundShape>> compounds;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<StopConstraint>> limits;
+  std::vector<std::unique_ptr<DriveConstraint>> drives;
+  // Box corners per body, in the body frame, for placing the robot on the floor.
+  std::vector<std::vector<Eigen::Vector3d>> corners;
+
+  // Scratch for the description's kinematics.
+  dynamics::Data data;
+  Eigen::VectorXd q;
+
+  explicit Bullet(const dynamics::Model& model) : data(model), q(dynamics::neutralConfiguration(model)) {}
+
+  ~Bullet() {
+    for (auto& drive : drives) world.removeMultiBodyConstraint(drive.get());
+    for (auto& limit : limits) world.removeMultiBodyConstraint(limit.get());
+    for (auto& collider : colliders) world.removeCollisionObject(collider.get());
+    if (body) world.removeMultiBody(body.get());
+    if (floor) world.removeRigidBody(floor.get());
+  }
+};
+
+World::World(const robot::Robot& robot, const WorldParameters& parameters)
+    : robot_(robot), parameters_(parameters), bullet_(std::make_unique<Bullet>(robot.biped.model)) {
+  const dynamics::Model& model = robot.biped.model;
+  Bullet& b = *bullet_;
+  b.world.setGravity(btVector3(0, 0, -parameters.gravity_m_s2));
+  btContactSolverInfo& info = b.world.getSolverInfo();
+  info.m_numIterations = parameters.solver_iterations;
+  info.m_erp = parameters.contact_erp;
+  info.m_erp2 = parameters.contact_erp;
+  info.m_restitution = 0.0;
+  // Two friction directions per contact point: friction that does not prefer the sliding direction.
+  info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+
+  // The floor.
+  btTransform floor_pose;
+  floor_pose.setIdentity();
+  floor_pose.setOrigin(btVector3(0, 0, -kFloorHalfThicknessM));
+  btRigidBody::btRigidBodyConstructionInfo floor_info(0.0, nullptr, &b.floor_shape);
+  floor_info.m_startWorldTransform = floor_pose;
+  floor_info.m_friction = 1.0;  // Bullet multiplies: the robot's coefficient is the pair's
+  floor_info.m_restitution = 0.0;
+  b.floor = std::make_unique<btRigidBody>(floor_info);
+  b.world.addRigidBody(b.floor.get(), kFloorGroup, kRobotGroup);
+
+  // The multibody: body 0 floats, bodies 1..n are revolute links.
+  const int links = model.joint_count();
+  b.principal.reserve(model.bodies.size());
+  for (const auto& body : model.bodies) {
+    b.principal.push_back(principal_frame(body.inertia));
+    total_mass_kg_ += body.inertia.mass_kg;
+  }
+  b.body = std::make_unique<btMultiBody>(links, model.bodies[0].inertia.mass_kg, b.principal[0].diagonal, false, false);
+  btMultiBody& mb = *b.body;
+  for (int i = 1; i <= links; ++i) {
+    const auto& body = model.bodies[static_cast<std::size_t>(i)];
+    const Principal& self = b.principal[static_cast<std::size_t>(i)];
+    const Principal& parent = b.principal[static_cast<std::size_t>(body.parent)];
+    // As Bullet's own URDF importer lays a link out: the joint frame seen from the parent's inertial
+    // frame, and this body's frame seen from its inertial frame.
+    const btTransform in_parent = parent.body_from_inertial.inverse() * bt(body.joint_placement);
+    const btTransform in_self = self.body_from_inertial.inverse();
+    const btQuaternion parent_to_self = in_self.getRotation() * in_parent.getRotation().inverse();
+    mb.setupRevolute(i - 1, body.inertia.mass_kg, self.diagonal, body.parent - 1, parent_to_self,
+                     quatRotate(in_self.getRotation(), bt(body.axis)), in_parent.getOrigin(), -in_self.getOrigin(),
+                     true);
+  }
+  mb.finalizeMultiDof();
+  mb.setLinearDamping(0.0);
+  mb.setAngularDamping(0.0);
+  mb.setUseGyroTerm(true);
+  mb.setHasSelfCollision(false);
+  mb.setCanSleep(false);
+  b.world.addMultiBody(&mb);
+
+  // Box collision shapes, in each body's inertial frame.
+  b.corners.resize(model.bodies.size());
+  for (std::size_t i = 0; i < model.bodies.size(); ++i) {
+    std::unique_ptr<btCompoundShape> compound;
+    for (const robot::CollisionBox& box : robot.model.boxes) {
+      const int frame = model.frame_index(box.link);
+      if (frame < 0 || model.frames[static_cast<std::size_t>(frame)].body != static_cast<int>(i)) continue;
+      const dynamics::SE3 in_body = model.frames[static_cast<std::size_t>(frame)].placement * box.placement;
+      if (!compound) compound = std::make_unique<btCompoundShape>();
+      auto shape = std::make_unique<btBoxShape>(bt(Eigen::Vector3d(box.size_m / 2.0)));
+      shape->setMargin(kBoxMarginM);
+      compound->addChildShape(b.principal[i].body_from_inertial.inverse() * bt(in_body), shape.get());
+      b.boxes.push_back(std::move(shape));
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
+        b.corners[i].push_back(in_body.act(sign.cwiseProduct(box.size_m / 2.0)));
+      }
+    }
+    if (!compound) continue;
+    auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, static_cast<int>(i) - 1);
+    collider->setCollisionShape(compound.get());
+    collider->setFriction(parameters.friction);
+    collider->setRestitution(0.0);
+    if (i == 0)
+      mb.setBaseCollider(collider.get());
+    else
+      mb.getLink(static_cast<int>(i) - 1).m_collider = collider.get();
+    b.world.addCollisionObject(collider.get(), kRobotGroup, kFloorGroup);
+    b.compounds.push_back(std::move(compound));
+    b.colliders.push_back(std::move(collider));
+  }
+
+  // The mechanical stops (the URDF's limits) and one drive per joint.
+  for (int i = 1; i <= links; ++i) {
+    const auto& body = model.bodies[static_cast<std::size_t>(i)];
+    b.limits.push_back(std::make_unique<StopConstraint>(&mb, i - 1, body.lower_rad, body.upper_rad));
+    b.world.addMultiBodyConstraint(b.limits.back().get());
+    b.drives.push_back(std::make_unique<DriveConstraint>(&mb, i - 1));
+    b.world.addMultiBodyConstraint(b.drives.back().get());
+  }
+  place_standing(Eigen::VectorXd::Zero(links));
+}
+
+World::~World() = default;
+
+int World::joint_count() const { return bullet_->body->getNumLinks(); }
+double World::step_s() const { return parameters_.step_us / kMicrosecondsPerSecond; }
+
+namespace {
+
+// The lowest z of any box corner with the base at base_placement and the joints as in data (after a
+// forward kinematics pass with the base at identity).
+double lowest_corner_z(const std::vector<std::vector<Eigen::Vector3d>>& corners, const dynamics::Data& data,
+                       const dynamics::SE3& base_placement) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < corners.size(); ++i)
+    for (const Eigen::Vector3d& corner : corners[i])
+      lowest = std::min(lowest, base_placement.act(data.oMi[i].act(corner)).z());
+  return lowest;
+}
+
+}  // namespace
+
+void World::place_standing(const Eigen::VectorXd& q_rad) {
+  const dynamics::Model& model = robot_.biped.model;
+  Bullet& b = *bullet_;
+  if (q_rad.size() != model.joint_count()) throw std::invalid_argument("place_standing: wrong joint count");
+  Eigen::VectorXd q = dynamics::neutralConfiguration(model);
+  q.tail(model.joint_count()) = q_rad;
+  dynamics::forwardKinematics(model, b.data, q);
+  dynamics::updateFramePlacements(model, b.data);
+  const dynamics::SE3& right_sole = b.data.oMf[static_cast<std::size_t>(robot_.biped.right_sole)];
+  dynamics::SE3 base(right_sole.rotation.transpose(), Eigen::Vector3d::Zero());
+  base.translation.z() = -lowest_corner_z(b.corners, b.data, base);
+
+  btMultiBody& mb = *b.body;
+  mb.setBaseWorldTransform(bt(base) * b.principal[0].body_from_inertial);
+  mb.setBaseVel(btVector3(0, 0, 0));
+  mb.setBaseOmega(btVector3(0, 0, 0));
+  for (int j = 0; j < mb.getNumLinks(); ++j) {
+    mb.setJointPos(j, q_rad[j]);
+    mb.setJointVel(j, 0.0);
+  }
+  btAlignedObjectArray<btQuaternion> rotations;
+  btAlignedObjectArray<btVector3> origins;
+  mb.forwardKinematics(rotations, origins);
+  mb.updateCollisionObjectWorldTransforms(rotations, origins);
+  contacts_.clear();
+}
+
+void World::tilt(double roll_rad, double pitch_rad) {
+  const dynamics::Model& model = robot_.biped.model;
+  Bullet& b = *bullet_;
+  btMultiBody& mb = *b.body;
+  const dynamics::SE3 base = base_placement();
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  dynamics::SE3 tilted(turn * base.rotation, turn * base.translation);
+  Eigen::VectorXd q = dynamics::neutralConfiguration(model);
+  for (int j = 0; j < mb.getNumLinks(); ++j) q[7 + j] = mb.getJointPos(j);
+  dynamics::forwardKinematics(model, b.data, q);
+  tilted.translation.z() -= lowest_corner_z(b.corners, b.data, tilted);
+  mb.setBaseWorldTransform(bt(tilted) * b.principal[0].body_from_inertial);
+  btAlignedObjectArray<btQuaternion> rotations;
+  btAlignedObjectArray<btVector3> origins;
+  mb.forwardKinematics(rotations, origins);
+  mb.updateCollisionObjectWorldTransforms(rotations, origins);
+}
+
+void World::set_drive(int joint, const JointDrive& drive) {
+  bullet_->drives.at(static_cast<std::size_t>(joint))->drive = drive;
+}
+
+void World::push_base(const Eigen::Vector3d& force_n) { bullet_->body->addBaseForce(bt(force_n)); }
+
+void World::step() {
+  const double dt = step_s();
+  // One step of exactly dt: no sub-stepping, no interpolation.
+  bullet_->world.stepSimulation(dt, 0, dt);
+  time_us_ += parameters_.step_us;
+  collect_contacts();
+}
+
+void World::collect_contacts() {
+  contacts_.clear();
+  Bullet& b = *bullet_;
+  const double dt = step_s();
+  const int manifolds = b.dispatcher.getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* manifold = b.dispatcher.getManifoldByIndexInternal(m);
+    const bool robot_is_a = manifold->getBody1() == b.floor.get();
+    if (!robot_is_a && manifold->getBody0() != b.floor.get()) continue;
+    const auto* collider = btMultiBodyLinkCollider::upcast(robot_is_a ? manifold->getBody0() : manifold->getBody1());
+    if (collider == nullptr) continue;
+    // The normal points from body 1 to body 0; the solver's impulses act on body 0 along it and along the
+    // friction directions.
+    const double sign = robot_is_a ? 1.0 : -1.0;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& point = manifold->getContactPoint(p);
+      if (point.m_appliedImpulse == 0.0) continue;
+      const btVector3 impulse = point.m_normalWorldOnB * point.m_appliedImpulse +
+                                point.m_lateralFrictionDir1 * point.m_appliedImpulseLateral1 +
+                                point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2;
+      GroundContact contact;
+      contact.body = collider->m_link + 1;
+      contact.point_m = eigen(robot_is_a ? point.getPositionWorldOnB() : point.getPositionWorldOnA());
+      contact.point_m.z() = 0.0;
+      contact.force_n = sign * eigen(impulse) / dt;
+      contacts_.push_back(contact);
+    }
+  }
+}
+
+double World::joint_angle_rad(int joint) const { return bullet_->body->getJointPos(joint); }
+double World::joint_rate_rad_s(int joint) const { return bullet_->body->getJointVel(joint); }
+double World::drive_torque_nm(int joint) const {
+  auto& drive = *bullet_->drives.at(static_cast<std::size_t>(joint));
+  if (!drive.drive.engaged) return 0.0;
+  return drive.getAppliedImpulse(0) / step_s();
+}
+
+dynamics::SE3 World::base_placement() const {
+  return se3(bullet_->body->getBaseWorldTransform() * bullet_->principal[0].body_from_inertial.inverse());
+}
+
+Eigen::Vector3d World::base_angular_velocity_local() const {
+  return base_placement().rotation.transpose() * eigen(bullet_->body->getBaseOmega());
+}
+
+Eigen::Vector3d World::base_linear_velocity() const { return eigen(bullet_->body->getBaseVel()); }
+
+namespace {
+// The description's configuration vector for the world's state: base position, quaternion (x y z w), joints.
+void configuration(const btMultiBody& mb, const dynamics::SE3& base, Eigen::VectorXd& q) {
+  q.head<3>() = base.translation;
+  const Eigen::Quaterniond orientation(base.rotation);
+  q[3] = orientation.x();
+  q[4] = orientation.y();
+  q[5] = orientation.z();
+  q[6] = orientation.w();
+  for (int j = 0; j < mb.getNumLinks(); ++j) q[7 + j] = mb.getJointPos(j);
+}
+}  // namespace
+
+dynamics::SE3 World::frame_placement(int frame) const {
+  Bullet& b = *bullet_;
+  configuration(*b.body, base_placement(), b.q);
+  dynamics::forwardKinematics(robot_.biped.model, b.data, b.q);
+  return dynamics::framePlacement(robot_.biped.model, b.data, frame);
+}
+
+dynamics::SE3 World::bullet_body_placement(int body) const {
+  const Bullet& b = *bullet_;
+  const btTransform inertial = body == 0 ? b.body->getBaseWorldTransform()
+                                         : b.body->getLink(body - 1).m_cachedWorldTransform;
+  return se3(inertial * b.principal[static_cast<std::size_t>(body)].body_from_inertial.inverse());
+}
+
+Eigen::Vector3d World::center_of_mass_m() const {
+  Bullet& b = *bullet_;
+  configuration(*b.body, base_placement(), b.q);
+  return dynamics::centerOfMass(robot_.biped.model, b.data, b.q);
+}
+
+}  // namespace gait::physics
