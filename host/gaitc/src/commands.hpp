@@ -21,12 +21,15 @@ constexpr int kExitInternal = 3;    ///< a bug in gaitc
 /// The dynamics filter found no gait that passes the dense check: the motion is not feasible for the
 /// robot under the given limits (the report says which constraint, when and by how much).
 constexpr int kExitInfeasible = 4;
+/// The physics check saw the robot fall, or a stance foot slip beyond its limit (gaitc check).
+constexpr int kExitFell = 5;
 
 int run_compile(const std::vector<std::string>& args);
 int run_info(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_motion(const std::vector<std::string>& args);
 int run_dynamics(const std::vector<std::string>& args);
+int run_check(const std::vector<std::string>& args);
 
 /// Default robot files: the project's model, located at build time.
 std::string default_urdf_path();

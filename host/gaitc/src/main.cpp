@@ -28,6 +28,8 @@ constexpr Command kCommands[] = {
     {"motion", "summarise a motion file (or the built-in walk) and the stride found in it", gaitc::run_motion},
     {"dynamics", "joint torques, foot wrenches, ZMP and friction of a joint trajectory on the ground",
      gaitc::run_dynamics},
+    {"check", "play a gait table on the simulated robot (Bullet, AX-12A servos) and say whether it walks",
+     gaitc::run_check},
 };
 
 void print_usage(std::FILE* out) {
@@ -65,7 +67,7 @@ int dispatch(const std::vector<std::string>& args) {
     if (args.front() == command.name) return command.run(std::vector<std::string>(args.begin() + 1, args.end()));
   }
   throw gaitc::UsageError("", "unknown command '" + args.front() +
-                                  "' (commands: compile, info, export, motion, dynamics)");
+                                  "' (commands: compile, info, export, motion, dynamics, check)");
 }
 
 }  // namespace

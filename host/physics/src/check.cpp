@@ -16,8 +16,12 @@ namespace gait::physics {
 namespace {
 
 constexpr double kMicrosecondsPerSecond = 1e6;
-// A foot is in stance while the floor carries this share of the robot's weight through it.
+// A foot lands when the floor carries this share of the robot's weight through it, and lifts when the
+// share falls below the second (hysteresis, so that a rocking foot is not counted as many steps).
 constexpr double kStanceWeightShare = 0.2;
+constexpr double kLiftWeightShare = 0.05;
+// A foot off the floor for less than this has not swung: its next landing continues the same stance.
+constexpr double kSwingMinS = 0.05;
 // The largest SYNC_WRITE: 18 servos of 2 bytes, plus framing.
 constexpr std::size_t kPacketBytes = 256;
 
@@ -135,9 +139,12 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
   // Stance tracking per foot: where the sole was when it took weight.
   std::array<bool, robot::kLegCount> stance{};
   std::array<Eigen::Vector2d, robot::kLegCount> stance_origin{};
+  std::array<bool, robot::kLegCount> ever_loaded{};
+  std::array<double, robot::kLegCount> airborne_s{}, lifted_s{};
   const std::array<int, robot::kLegCount> sole_frames{robot.legs[robot::kRightLeg].sole_frame,
                                                        robot.legs[robot::kLeftLeg].sole_frame};
 
+  start_heading = heading_of(world.base_placement());
   const auto steps_total = static_cast<std::int64_t>(std::llround(total_s / step_s));
   for (std::int64_t n = 0; n < steps_total; ++n) {
     const double elapsed_s = static_cast<double>(n) * step_s;
@@ -154,18 +161,16 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
         for (std::size_t j = 0; j < pos_q.size(); ++j)
           goals[channel_of_table_joint[j]] = static_cast<double>(gt_goal_position(pos_q[j]));
       } else if (since_settle_s >= 0.0) {
-        // READY: every joint at ready_speed toward the first key.
-        for (std::size_t k = 0; k < ids.size(); ++k) {
-          const double travel = first_key_units[k] - standing_units[k];
-          const double done = std::min(std::abs(travel), since_settle_s * options.ready_speed_units_s);
-          goals[k] = standing_units[k] + std::copysign(done, travel);
-        }
+        // READY, as the firmware ramps (app.c ramp_plan): every joint on one straight line in joint
+        // space, the longest move at ready_speed, so that all arrive together.
+        const double share = ready_move_s > 0.0 ? std::min(1.0, since_settle_s / ready_move_s) : 1.0;
+        for (std::size_t k = 0; k < ids.size(); ++k)
+          goals[k] = standing_units[k] + share * (first_key_units[k] - standing_units[k]);
       }
       write_goals(bus, ids, goals);
     }
     if (t_s >= 0.0 && result.standing_height_m == 0.0) {
       walk_start_base = world.base_placement();
-      start_heading = heading_of(walk_start_base);
       result.standing_height_m = walk_start_base.translation.z();
     }
     if (options.push && t_s >= options.push->at_s && t_s < options.push->at_s + options.push->duration_s)
@@ -201,14 +206,19 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
       }
       ++tracking_samples;
       for (std::size_t leg = 0; leg < robot::kLegCount; ++leg) {
-        const bool loaded = foot_fz[leg] > kStanceWeightShare * weight_n;
+        const bool loaded = foot_fz[leg] > (stance[leg] ? kLiftWeightShare : kStanceWeightShare) * weight_n;
         const Eigen::Vector2d sole = world.frame_placement(sole_frames[leg]).translation.head<2>();
+        airborne_s[leg] = loaded ? 0.0 : airborne_s[leg] + step_s;
         if (loaded && !stance[leg]) {
-          stance_origin[leg] = sole;
-          ++result.steps;
-        } else if (loaded) {
-          result.max_slip_m = std::max(result.max_slip_m, (sole - stance_origin[leg]).norm());
+          // A landing after a real swing is a new step; after a flicker of the contact, the same stance.
+          if (!ever_loaded[leg] || lifted_s[leg] >= kSwingMinS) {
+            stance_origin[leg] = sole;
+            ++result.steps;
+          }
+          ever_loaded[leg] = true;
         }
+        if (loaded) result.max_slip_m = std::max(result.max_slip_m, (sole - stance_origin[leg]).norm());
+        lifted_s[leg] = airborne_s[leg];
         stance[leg] = loaded;
       }
     }
@@ -227,12 +237,12 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
       result.trace.push_back(std::move(sample));
     }
 
-    if (t_s < 0.0) continue;
-    // The verdict: tilt, then height.
+    // The verdict: tilt at any time (standing up included), then height once walking (READY may crouch).
     std::string reason;
     if (tilt > options.fall_tilt_rad)
-      reason = "torso tilted " + fixed_text(deg_from_rad(tilt), 0) + " deg " + lean_direction(base, start_heading);
-    else if (base.translation.z() < options.fall_height_share * result.standing_height_m)
+      reason = "torso tilted " + fixed_text(deg_from_rad(tilt), 0) + " deg " + lean_direction(base, start_heading) +
+               (t_s < 0.0 ? " while moving to the first key" : "");
+    else if (t_s >= 0.0 && base.translation.z() < options.fall_height_share * result.standing_height_m)
       reason = "torso sank to " + fixed_text(100.0 * base.translation.z() / result.standing_height_m, 0) +
                " % of its standing height, leaning " + lean_direction(base, start_heading);
     if (!reason.empty()) {
@@ -243,7 +253,8 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
     }
   }
 
-  const double walked_s = result.fell ? result.fall_time_s : walk_s;
+  const double walked_s = result.fell ? std::max(0.0, result.fall_time_s) : walk_s;
+  if (result.standing_height_m == 0.0) walk_start_base = world.base_placement();
   result.strides_completed = period_s > 0.0 ? std::floor(walked_s / period_s + 1e-9) : 0.0;
   result.simulated_s = static_cast<double>(world.time_us()) / kMicrosecondsPerSecond;
   const dynamics::SE3 end_base = world.base_placement();

@@ -80,6 +80,17 @@ class StopConstraint final : public btMultiBodyJointLimitConstraint {
       : btMultiBodyJointLimitConstraint(body, link, lower_rad, upper_rad) {}
   int getIslandIdA() const override { return base_island(m_bodyA); }
   int getIslandIdB() const override { return base_island(m_bodyB); }
+
+  // A stop far from the joint costs solver work for nothing: its rows are made only when the joint could
+  // reach it within the step (with a margin), which changes no motion.
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    constexpr double kMarginRad = 0.02;
+    const double q = m_bodyA->getJointPos(m_linkA);
+    const double reach = std::abs(m_bodyA->getJointVel(m_linkA)) * info.m_timeStep + kMarginRad;
+    if (q - m_lowerBound > reach && m_upperBound - q > reach) return;
+    btMultiBodyJointLimitConstraint::createConstraintRows(rows, data, info);
+  }
 };
 
 // The joint drive, solved with the contacts: one row on the joint's velocity whose impulse is

@@ -2,7 +2,8 @@
 /// \file
 /// The physics check: does a gait table walk? The robot stands on the floor in the description's zero
 /// pose (legs straight, arms hanging) with its servos powered, moves to the table's first key the way the
-/// firmware's READY does (every joint at APP_READY_SPEED, then a pause), plays the table for a number of
+/// firmware's READY does (all joints on one straight line in joint space, the longest at APP_READY_SPEED,
+/// then a pause), plays the table for a number of
 /// strides through the shared interpolator (gt_interp_sample, as the firmware plays it: one SYNC_WRITE
 /// of Goal Positions per control tick to the simulated servos), then holds the last goals. It falls if
 /// the torso tilts beyond a limit or sinks below a share of its standing height; it fails if it falls or a

@@ -1,0 +1,193 @@
+// gaitc check: does a gait table walk? The open-loop physics check (gait/physics/check.hpp): Bullet,
+// the AX-12A servo model, a standing start; a verdict and its figures.
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "arguments.hpp"
+#include "commands.hpp"
+#include "gait/common/angles.hpp"
+#include "gait/common/file_io.hpp"
+#include "gait/common/json.hpp"
+#include "gait/common/text.hpp"
+#include "gait/physics/check.hpp"
+#include "gait/robot/robot.hpp"
+#include "gait/table/table.hpp"
+
+namespace gaitc {
+namespace {
+
+const char* const kHelp =
+    "usage: gaitc check TABLE [--strides N] [--json] [--friction MU] [--compliance-slope S]\n"
+    "                   [--slope ID:S,...] [--push-lateral-n-s P] [--tilt-deg ROLL,PITCH] [--torque-off]\n"
+    "                   [--trace FILE.csv] [--robot URDF] [--servo-map CSV]\n"
+    "\n"
+    "Plays a gait table on the robot in a physics simulation (Bullet, double precision, 1 kHz) with the\n"
+    "AX-12A servo model on every joint (compliance margin, slope and Punch, torque limit, the motor's\n"
+    "torque-speed line at 11.1 V) and says whether it walks. The robot starts standing on the floor in\n"
+    "the zero pose, moves to the table's first key as the firmware's READY does (100 units/s), pauses\n"
+    "0.5 s, plays N strides through the firmware's interpolator (one goal frame per control tick), then\n"
+    "holds for 1 s. It falls when the torso tilts beyond 45 deg or sinks below 70 % of its standing\n"
+    "height; it fails when it falls or a stance foot slides more than 15 mm in one step.\n"
+    "\n"
+    "  --strides N             strides (table periods) to play (default 10)\n"
+    "  --json                  print the figures as JSON on standard output instead of text\n"
+    "  --friction MU           Coulomb friction between soles and floor (default 0.5)\n"
+    "  --compliance-slope S    compliance slope of every servo, 1..254 (default: the factory 32)\n"
+    "  --slope ID:S,...        compliance slope of single servos (after --compliance-slope)\n"
+    "  --push-lateral-n-s P    a push of P N*s to the robot's left on the torso at mid-walk, over 0.1 s\n"
+    "  --tilt-deg ROLL,PITCH   start tilted by these angles\n"
+    "  --torque-off            leave the servos unpowered (the robot must collapse: a check of the check)\n"
+    "  --trace FILE.csv        write the run: time, torso pose, tilt, centre of mass, floor force, ZMP\n"
+    "  --robot URDF            robot model (default: the project's)\n"
+    "  --servo-map CSV         servo map (default: the project's servo_map.csv)\n"
+    "\n"
+    "exit status: 0 it walks; 5 it falls or slips; 1 bad input; 2 bad command line.\n";
+
+const std::vector<OptionSpec> kOptions = {
+    {"--strides", "", true},  {"--json", "", false},      {"--friction", "", true},
+    {"--compliance-slope", "", true}, {"--slope", "", true}, {"--push-lateral-n-s", "", true},
+    {"--tilt-deg", "", true}, {"--torque-off", "", false}, {"--trace", "", true},
+    {"--robot", "", true},    {"--servo-map", "", true},
+};
+
+constexpr int kSlopeMax = 254;
+constexpr double kPushDurationS = 0.1;
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, separator)) parts.push_back(part);
+  return parts;
+}
+
+double parse_number(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(value)) throw OptionError(option, "'" + text + "' is not a number");
+  return value;
+}
+
+long parse_integer(const std::string& option, const std::string& text, long low, long high) {
+  const double value = parse_number(option, text);
+  if (value != std::floor(value) || value < static_cast<double>(low) || value > static_cast<double>(high))
+    throw OptionError(option, "'" + text + "' is not a whole number in " + std::to_string(low) + ".." +
+                                  std::to_string(high));
+  return static_cast<long>(value);
+}
+
+std::string trace_csv(const gait::physics::CheckResult& result) {
+  using gait::fixed_text;
+  std::string csv = "t_s,base_x_m,base_y_m,base_z_m,tilt_deg,com_x_m,com_y_m,com_z_m,normal_force_n,zmp_x_m,zmp_y_m\n";
+  for (const auto& s : result.trace) {
+    csv += fixed_text(s.t_s, 3) + "," + fixed_text(s.base.translation.x(), 5) + "," +
+           fixed_text(s.base.translation.y(), 5) + "," + fixed_text(s.base.translation.z(), 5) + "," +
+           fixed_text(gait::deg_from_rad(s.tilt_rad), 3) + "," + fixed_text(s.com_m.x(), 5) + "," +
+           fixed_text(s.com_m.y(), 5) + "," + fixed_text(s.com_m.z(), 5) + "," + fixed_text(s.normal_force_n, 3) +
+           "," + (s.zmp_valid ? fixed_text(s.zmp_m.x(), 5) : "") + "," + (s.zmp_valid ? fixed_text(s.zmp_m.y(), 5) : "") +
+           "\n";
+  }
+  return csv;
+}
+
+}  // namespace
+
+int run_check(const std::vector<std::string>& args) {
+  const Arguments arguments("check", args, kOptions);
+  if (arguments.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  const std::string table_path = arguments.single_positional("TABLE");
+  gait::physics::CheckOptions options;
+  if (auto strides = arguments.integer_in("--strides", 1, 10000)) options.strides = static_cast<int>(*strides);
+  if (auto friction = arguments.positive_number("--friction")) options.world.friction = *friction;
+  if (auto slope = arguments.integer_in("--compliance-slope", 1, kSlopeMax)) options.compliance_slope = static_cast<int>(*slope);
+  if (auto slopes = arguments.value("--slope")) {
+    for (const std::string& item : split(*slopes, ',')) {
+      const auto pair = split(item, ':');
+      if (pair.size() != 2) throw OptionError("--slope", "'" + item + "' is not ID:SLOPE");
+      options.compliance_slope_by_id.emplace_back(static_cast<std::uint8_t>(parse_integer("--slope", pair[0], 0, 253)),
+                                                 static_cast<std::uint8_t>(parse_integer("--slope", pair[1], 1, kSlopeMax)));
+    }
+  }
+  if (auto tilt = arguments.value("--tilt-deg")) {
+    const auto parts = split(*tilt, ',');
+    if (parts.size() != 2) throw OptionError("--tilt-deg", "give ROLL,PITCH in degrees");
+    options.initial_roll_rad = gait::rad_from_deg(parse_number("--tilt-deg", parts[0]));
+    options.initial_pitch_rad = gait::rad_from_deg(parse_number("--tilt-deg", parts[1]));
+  }
+  options.torque_on = !arguments.flag("--torque-off");
+  const bool json = arguments.flag("--json");
+
+  const gait::table::Table table = gait::table::Table::read(table_path);
+  const gait::robot::Robot robot = gait::robot::load_robot(arguments.value("--robot").value_or(default_urdf_path()),
+                                                           arguments.value("--servo-map").value_or(default_servo_map_path()));
+  if (auto push = arguments.value("--push-lateral-n-s")) {
+    gait::physics::Push p;
+    p.at_s = 0.5 * options.strides * table.view().duration_us * 1e-6;
+    p.duration_s = kPushDurationS;
+    p.impulse_n_s = Eigen::Vector3d(0.0, parse_number("--push-lateral-n-s", *push), 0.0);
+    options.push = p;
+  }
+
+  const gait::physics::CheckResult result = gait::physics::run_open_loop_check(robot, table, options);
+  if (auto trace = arguments.value("--trace")) gait::write_file_atomic(*trace, trace_csv(result));
+
+  const bool walked = result.walked();
+  if (json) {
+    gait::JsonWriter out(2, 6);
+    out.begin_object();
+    out.member("table", table_path).member("walked", walked).member("fell", result.fell);
+    if (result.fell) out.member("fall_time_s", result.fall_time_s).member("fall_reason", result.fall_reason);
+    out.member("strides_planned", options.strides).member("strides_completed", result.strides_completed);
+    out.member("forward_m", result.forward_m).member("lateral_m", result.lateral_m);
+    out.member("heading_drift_deg", gait::deg_from_rad(result.heading_drift_rad));
+    out.member("steps", result.steps).member("max_slip_m", result.max_slip_m);
+    out.member("standing_height_m", result.standing_height_m).member("simulated_s", result.simulated_s);
+    out.key("joints").begin_array();
+    for (std::size_t k = 0; k < result.joints.size(); ++k) {
+      const auto& channel = robot.servos.channels[k];
+      const auto& figures = result.joints[k];
+      out.begin_object(gait::JsonWriter::Layout::kInline);
+      out.member("joint", channel.joint).member("dxl_id", static_cast<int>(channel.dxl_id));
+      out.member("peak_torque_nm", figures.peak_torque_nm).member("max_tracking_units", figures.max_tracking_units);
+      out.member("rms_tracking_units", figures.rms_tracking_units);
+      out.end_object();
+    }
+    out.end_array();
+    out.end_object();
+    std::fputs(out.str().c_str(), stdout);
+  } else {
+    if (result.fell)
+      std::printf("FALLS: %s at %.2f s into the walk, after %.0f of %d strides\n", result.fall_reason.c_str(),
+                  result.fall_time_s, result.strides_completed, options.strides);
+    else if (!result.slip_ok)
+      std::printf("SLIPS: a stance foot slid %.1f mm in one step (limit %.0f mm)\n", 1e3 * result.max_slip_m,
+                  1e3 * options.slip_limit_m);
+    else
+      std::printf("WALKS: %d strides\n", options.strides);
+    std::printf("travel %.1f mm forward, %.1f mm left, heading drift %.1f deg; %d foot landings, largest slip %.1f mm\n",
+                1e3 * result.forward_m, 1e3 * result.lateral_m, gait::deg_from_rad(result.heading_drift_rad), result.steps,
+                1e3 * result.max_slip_m);
+    std::printf("%-24s %3s %10s %12s %12s\n", "joint", "id", "peak_N*m", "max_err_u", "rms_err_u");
+    for (std::size_t k = 0; k < result.joints.size(); ++k) {
+      const auto& channel = robot.servos.channels[k];
+      const auto& figures = result.joints[k];
+      std::printf("%-24s %3u %10.3f %12.1f %12.1f%s\n", channel.joint.c_str(), channel.dxl_id, figures.peak_torque_nm,
+                  figures.max_tracking_units, figures.rms_tracking_units,
+                  figures.peak_torque_nm > gait::simbus::Ax12Motor::kStallTorqueReferenceNm ? "  over stall" : "");
+    }
+  }
+  return walked ? kExitOk : kExitFell;
+}
+
+}  // namespace gaitc

@@ -1,0 +1,172 @@
+// The open-loop check's verdicts, from the library and from `gaitc check`: a table that holds the
+// standing pose stands; limp servos or an unplugged knee make the robot fall; today's compiled walks get
+// their honest verdict (they fall); the figures are deterministic; bad tables are refused in one line.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "gait/common/file_io.hpp"
+#include "gait/physics/check.hpp"
+#include "gait/table/writer.hpp"
+#include "physics_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gait::physics::CheckOptions;
+using gait::physics::run_open_loop_check;
+
+// A looping table that holds the zero pose (legs straight, arms hanging) for `period_us`.
+gait::table::Table standing_table(const gait::robot::Robot& robot, std::uint32_t period_us = 1'000'000) {
+  gait::table::Key key;
+  key.q_rad.assign(robot.servos.channels.size(), 0.0);
+  key.qd_rad_s.assign(robot.servos.channels.size(), 0.0);
+  auto image = gait::table::write_looping_table({key}, period_us, robot.servos, {8000, "stand"});
+  return gait::table::Table(std::move(image), "stand.gtbl");
+}
+
+struct Output {
+  int status = 0;
+  std::string text;
+};
+Output run(const std::string& command) {
+  Output out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buffer[4096];
+  while (std::size_t n = fread(buffer, 1, sizeof buffer, pipe)) out.text.append(buffer, n);
+  const int status = pclose(pipe);
+  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+class CheckCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("gait-check-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// The standing pose, held by powered servos through the whole check (settle, READY, 60 strides of 1 s,
+// hold): it does not fall, barely moves and no foot slips.
+TEST(PhysicsCheck, StandingTableStandsForAMinute) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions options;
+  options.strides = 60;
+  const auto result = run_open_loop_check(robot, standing_table(robot), options);
+  EXPECT_TRUE(result.walked()) << result.fall_reason;
+  EXPECT_EQ(result.strides_completed, 60.0);
+  EXPECT_LT(std::abs(result.forward_m), 0.005);
+  EXPECT_LT(std::abs(result.lateral_m), 0.005);
+  EXPECT_LT(result.max_slip_m, 0.003);
+}
+
+// With torque off the same table ends in a fall: the check sees a collapse as a fall.
+TEST(PhysicsCheck, LimpRobotFalls) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions options;
+  options.strides = 3;
+  options.torque_on = false;
+  const auto result = run_open_loop_check(robot, standing_table(robot), options);
+  EXPECT_TRUE(result.fell);
+  EXPECT_FALSE(result.walked());
+}
+
+// An unplugged right knee servo leaves that joint limp: the robot standing on it falls.
+TEST(PhysicsCheck, UnpluggedKneeServoMakesTheRobotFall) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions options;
+  options.strides = 5;
+  for (std::size_t k = 0; k < robot.servos.channels.size(); ++k)
+    if (robot.servos.channels[k].dxl_id == 13) options.unplugged_channels.push_back(k);
+  ASSERT_EQ(options.unplugged_channels.size(), 1u);
+  // Crouched as the stock Init pose is (hip flexed more than the ankle, so the centre of mass stays over
+  // the feet), so that the knee carries weight.
+  gait::table::Key key;
+  key.q_rad.assign(robot.servos.channels.size(), 0.0);
+  key.qd_rad_s.assign(robot.servos.channels.size(), 0.0);
+  for (std::size_t k = 0; k < robot.servos.channels.size(); ++k) {
+    const int m = robot.coordinate_of(robot.servos.channels[k]);
+    for (const auto& leg : robot.legs) {
+      if (m == leg.joint[gait::robot::kHipPitch]) key.q_rad[k] = -0.7;
+      if (m == leg.joint[gait::robot::kKnee]) key.q_rad[k] = 1.2;
+      if (m == leg.joint[gait::robot::kAnklePitch]) key.q_rad[k] = -0.5;
+    }
+  }
+  gait::table::Table crouch(gait::table::write_looping_table({key}, 1'000'000, robot.servos, {8000, "crouch"}),
+                            "crouch.gtbl");
+  const auto held = run_open_loop_check(robot, crouch, CheckOptions{});
+  EXPECT_TRUE(held.walked()) << "with every servo plugged the crouch holds: " << held.fall_reason;
+  const auto result = run_open_loop_check(robot, crouch, options);
+  EXPECT_TRUE(result.fell);
+}
+
+// The same table and options give the same figures to the last digit.
+TEST(PhysicsCheck, FiguresAreDeterministic) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions options;
+  options.strides = 2;
+  options.initial_roll_rad = 0.02;
+  const auto a = run_open_loop_check(robot, standing_table(robot), options);
+  const auto b = run_open_loop_check(robot, standing_table(robot), options);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    EXPECT_EQ(a.trace[i].base.translation, b.trace[i].base.translation) << i;
+    EXPECT_EQ(a.trace[i].q_rad, b.trace[i].q_rad) << i;
+  }
+  EXPECT_EQ(a.forward_m, b.forward_m);
+}
+
+// Today's compiled walks are expected to fall (issue 13): the built-in walk and the raw kinematic
+// retarget both get the verdict "falls", with where and why, and exit status 5.
+TEST_F(CheckCommand, TodaysCompiledWalksFall) {
+  for (const std::string flags : {"", " --kinematic"}) {
+    const std::string table = path("walk.gtbl");
+    ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin" + flags + " --no-report -q -o " + table).status, 0);
+    const Output out = run(std::string(GAITC_PROGRAM) + " check " + table + " --strides 5");
+    EXPECT_EQ(out.status, 5) << flags << ": " << out.text;
+    EXPECT_NE(out.text.find("FALLS: torso"), std::string::npos) << flags << ": " << out.text;
+  }
+}
+
+// A table the robot cannot play is refused with one line naming the file, exit 1, and nothing is
+// simulated: a truncated table, and a table that drives a servo the robot lacks.
+TEST_F(CheckCommand, TablesForAnotherRobotOrTruncatedAreRefused) {
+  const auto& robot = physics_test::bioloid();
+  const auto table = standing_table(robot);
+  std::vector<std::uint8_t> truncated(table.image().begin(), table.image().begin() + 40);
+  gait::write_file_atomic(path("short.gtbl"), truncated.data(), truncated.size());
+  Output out = run(std::string(GAITC_PROGRAM) + " check " + path("short.gtbl"));
+  EXPECT_EQ(out.status, 1) << out.text;
+  EXPECT_NE(out.text.find("short.gtbl"), std::string::npos) << out.text;
+  EXPECT_EQ(std::count(out.text.begin(), out.text.end(), '\n'), 1) << out.text;
+
+  // The same joints with ID 18 renumbered 40.
+  std::string map;
+  {
+    std::ifstream in(GAIT_MODEL_DIR "/servo_map.csv");
+    std::string line;
+    while (std::getline(in, line)) map += line + "\n";
+  }
+  gait::write_file_atomic(path("other_map.csv"), map);
+  gait::robot::Robot other = gait::robot::load_robot(GAIT_MODEL_DIR "/bioloid_typea.urdf", path("other_map.csv"));
+  for (auto& channel : other.servos.channels)
+    if (channel.dxl_id == 18) channel.dxl_id = 40;
+  const auto foreign = standing_table(other);
+  gait::write_file_atomic(path("foreign.gtbl"), foreign.image().data(), foreign.image().size());
+  out = run(std::string(GAITC_PROGRAM) + " check " + path("foreign.gtbl"));
+  EXPECT_EQ(out.status, 1) << out.text;
+  EXPECT_NE(out.text.find("Dynamixel ID 40"), std::string::npos) << out.text;
+  EXPECT_EQ(std::count(out.text.begin(), out.text.end(), '\n'), 1) << out.text;
+}
+
+}  // namespace
