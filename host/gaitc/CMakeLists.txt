@@ -1,4 +1,4 @@
-# gaitc: the command line over the host stages (compile, info, export, motion).
+# gaitc: the command line over the host stages (compile, info, export, motion, dynamics, import-mtn).
 if(DEFINED GAIT_BIOLOID_MODEL_DIR)
   set(gaitc_model_dir "${GAIT_BIOLOID_MODEL_DIR}")
 else()
@@ -7,9 +7,9 @@ endif()
 
 add_executable(gaitc
   src/main.cpp src/arguments.cpp src/console.cpp src/inputs.cpp
-  src/compile_command.cpp src/info_command.cpp src/export_command.cpp src/motion_command.cpp src/dynamics_command.cpp src/capture_summary.cpp
+  src/compile_command.cpp src/info_command.cpp src/export_command.cpp src/motion_command.cpp src/dynamics_command.cpp src/import_mtn_command.cpp src/capture_summary.cpp
   src/filter_report.cpp)
-target_link_libraries(gaitc PRIVATE gait_common gait_robot gait_motion gait_capture gait_retarget gait_filter gait_dynamics gait_table gait_host_warnings)
+target_link_libraries(gaitc PRIVATE gait_common gait_robot gait_motion gait_capture gait_retarget gait_filter gait_dynamics gait_roboplus gait_table gait_host_warnings)
 # The default robot is the project's model, found through the source tree the binary was built from.
 target_compile_definitions(gaitc PRIVATE
   GAIT_DEFAULT_URDF="${gaitc_model_dir}/bioloid_typea.urdf"

@@ -27,6 +27,7 @@ int run_info(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_motion(const std::vector<std::string>& args);
 int run_dynamics(const std::vector<std::string>& args);
+int run_import_mtn(const std::vector<std::string>& args);
 
 /// Default robot files: the project's model, located at build time.
 std::string default_urdf_path();

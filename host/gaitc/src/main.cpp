@@ -28,6 +28,8 @@ constexpr Command kCommands[] = {
     {"motion", "summarise a motion file (or the built-in walk) and the stride found in it", gaitc::run_motion},
     {"dynamics", "joint torques, foot wrenches, ZMP and friction of a joint trajectory on the ground",
      gaitc::run_dynamics},
+    {"import-mtn", "play pages of a stock RoboPlus motion (.mtn) as the stock engine does, as a gait table",
+     gaitc::run_import_mtn},
 };
 
 void print_usage(std::FILE* out) {
@@ -36,7 +38,7 @@ void print_usage(std::FILE* out) {
                "Compiles human motion capture into gait tables for the ROBOTIS Bioloid Premium Type A.\n\n"
                "commands:\n");
   for (const Command& command : kCommands)
-    std::fprintf(out, "  %-9.*s %.*s\n", static_cast<int>(command.name.size()), command.name.data(),
+    std::fprintf(out, "  %-10.*s %.*s\n", static_cast<int>(command.name.size()), command.name.data(),
                  static_cast<int>(command.summary.size()), command.summary.data());
   std::fprintf(out, "\nRun 'gaitc <command> --help' for the options of a command.\n");
 }
@@ -65,7 +67,7 @@ int dispatch(const std::vector<std::string>& args) {
     if (args.front() == command.name) return command.run(std::vector<std::string>(args.begin() + 1, args.end()));
   }
   throw gaitc::UsageError("", "unknown command '" + args.front() +
-                                  "' (commands: compile, info, export, motion, dynamics)");
+                                  "' (commands: compile, info, export, motion, dynamics, import-mtn)");
 }
 
 }  // namespace
