@@ -100,28 +100,13 @@ int run_import_mtn(const std::vector<std::string>& args) {
 
   // The engine's IDs in the table's joint order (the servo map's).
   std::vector<int> ids;
-  for (const gait::robot::ServoChannel& channel : robot.servos.channels) {
-    if (channel.dxl_id >= gait::roboplus::kMtnIdCount)
-      throw gait::InputError(robot.servos.source, "ID " + std::to_string(channel.dxl_id) +
-                                                      " is beyond the motion file's IDs 0..25");
-    ids.push_back(channel.dxl_id);
-  }
+  for (const gait::robot::ServoChannel& channel : robot.servos.channels) ids.push_back(channel.dxl_id);
+  gait::roboplus::ServoSchedule servo_schedule = gait::roboplus::for_servos(schedule, ids, robot.servos.source);
   gait::table::TickTrajectory trajectory;
   trajectory.tick_us = gait::roboplus::kEngineTickUs;
-  const double ticks_per_s = kMicrosPerSecond / gait::roboplus::kEngineTickUs;
-  for (std::size_t tick = 0; tick <= schedule.tick_count(); ++tick) {
-    std::vector<double> units, speed;
-    for (int id : ids) {
-      units.push_back(schedule.position[tick][static_cast<std::size_t>(id)]);
-      speed.push_back(schedule.velocity[tick][static_cast<std::size_t>(id)] * ticks_per_s);
-    }
-    trajectory.units.push_back(units);
-    trajectory.units_per_s.push_back(speed);
-  }
-  for (const gait::roboplus::PlayedStep& step : schedule.steps) {
-    trajectory.anchor_ticks.push_back(step.first_tick + static_cast<std::size_t>(step.ticks));
-    trajectory.anchor_ticks.push_back(step.first_tick + static_cast<std::size_t>(step.ticks + step.pause_ticks));
-  }
+  trajectory.units = std::move(servo_schedule.units);
+  trajectory.units_per_s = std::move(servo_schedule.units_per_s);
+  trajectory.anchor_ticks = std::move(servo_schedule.step_end_ticks);
   std::vector<std::string> numbers;
   for (int number : listed) numbers.push_back(std::to_string(number));
   gait::table::TableHeader header;

@@ -210,6 +210,28 @@ Schedule play(const MtnFile& file, const PageChain& chain) {
   return schedule;
 }
 
+ServoSchedule for_servos(const Schedule& schedule, const std::vector<int>& dxl_ids, const std::string& source) {
+  for (int id : dxl_ids)
+    if (id < 0 || id >= static_cast<int>(kMtnIdCount))
+      throw InputError(source, "ID " + std::to_string(id) + " is not one of a motion file's IDs 0..25");
+  constexpr double kTicksPerSecond = 1e6 / kEngineTickUs;
+  ServoSchedule out;
+  for (std::size_t tick = 0; tick < schedule.position.size(); ++tick) {
+    std::vector<double> units, speed;
+    for (int id : dxl_ids) {
+      units.push_back(schedule.position[tick][static_cast<std::size_t>(id)]);
+      speed.push_back(schedule.velocity[tick][static_cast<std::size_t>(id)] * kTicksPerSecond);
+    }
+    out.units.push_back(std::move(units));
+    out.units_per_s.push_back(std::move(speed));
+  }
+  for (const PlayedStep& step : schedule.steps) {
+    out.step_end_ticks.push_back(step.first_tick + static_cast<std::size_t>(step.ticks));
+    out.step_end_ticks.push_back(step.first_tick + static_cast<std::size_t>(step.ticks + step.pause_ticks));
+  }
+  return out;
+}
+
 std::string compliance_csv(const MtnFile& file, const Schedule& schedule, const std::vector<int>& dxl_ids) {
   std::string csv = "time_s,dxl_id,level,slope\n";
   std::vector<int> level(dxl_ids.size(), -1);

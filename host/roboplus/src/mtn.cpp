@@ -1,5 +1,6 @@
 #include "gait/roboplus/mtn.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -17,7 +18,7 @@ constexpr int kInertialForceMax = 127;
 constexpr double kSpeedRateMax = 10.0;  // RoboPlus offers far less; anything above is not a motion file
 // The .mtn writes times with three decimals; a time that is not a whole 8 ms unit by more than this is
 // not one of the player's values.
-constexpr double kTimeQuantumTolerance = 1e-3;
+constexpr double kTimeQuantumTolerance = 1e-4;
 // RoboPlus ends its files with a line of a few bytes after the last page_end (two bytes in the stock
 // files; their meaning is UNCONFIRMED, maybe a checksum). A trailer longer than this is not that line.
 constexpr std::size_t kTrailerMaxBytes = 8;
@@ -57,7 +58,7 @@ class Reader {
       }
       fail(index_ + 1, "expected page_begin, found " + quoted(line));
     }
-    if (file.pages.empty()) fail(lines_.size(), "no pages");
+    if (file.pages.empty()) fail(std::max<std::size_t>(lines_.size(), 1), "no pages");
     for (const MtnPage& page : file.pages) {
       for (const auto& [link, what] : {std::pair{page.next, "next"}, std::pair{page.exit, "exit"}})
         if (link < 0 || link > static_cast<int>(file.pages.size()))
@@ -76,7 +77,7 @@ class Reader {
 
   // The next line (1-based number in line_number()), or an error that the file ends inside `where`.
   std::string_view next_line(const std::string& where) {
-    if (index_ >= lines_.size()) fail(lines_.size(), "the file ends inside " + where);
+    if (index_ >= lines_.size()) fail(std::max<std::size_t>(lines_.size(), 1), "the file ends inside " + where);
     return trim(lines_[index_++]);
   }
   std::size_t line_number() const { return index_; }

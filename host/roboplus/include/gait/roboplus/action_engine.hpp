@@ -80,6 +80,15 @@ struct Schedule {
 /// and the second pass returned, so the speeds carried across the seam are the steady state.
 Schedule play(const MtnFile& file, const PageChain& chain);
 
+/// A schedule for a robot's servos, in the order of `dxl_ids` (a servo map's): what a table is fitted to.
+struct ServoSchedule {
+  std::vector<std::vector<double>> units;        ///< [tick][servo] the path, servo units
+  std::vector<std::vector<double>> units_per_s;  ///< [tick][servo] its speed
+  std::vector<std::size_t> step_end_ticks;       ///< where each step's move and its pause end
+};
+/// Throws InputError(file.source, ...) if an ID is not one of the motion file's 0..25.
+ServoSchedule for_servos(const Schedule& schedule, const std::vector<int>& dxl_ids, const std::string& source);
+
 /// The compliance the played pages give the servos `dxl_ids`, as CSV for the physics check (a v1 table
 /// has no place for it): a header `time_s,dxl_id,level,slope`, then one row per servo at time 0 and one
 /// wherever a later page changes its level; slope = 2^level (the AX-12A's CW = CCW compliance slope).
