@@ -48,7 +48,7 @@
     <child link="r_hip_twist_link"/>
     <origin xyz="0 -0.0385 -0.0655" rpy="0 0 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-0.5" upper="0.5" effort="1.5" velocity="6.18"/>
+    <limit lower="-0.5" upper="0.55" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="r_hip_twist_link">
     <inertial>
@@ -80,7 +80,7 @@
     <child link="r_upper_leg_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2" upper="0.4" effort="1.5" velocity="6.18"/>
+    <limit lower="-2.4" upper="0.5" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="r_upper_leg_link">
     <inertial>
@@ -96,7 +96,7 @@
     <child link="r_lower_leg_link"/>
     <origin xyz="-0.0145 0 -0.075" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2" effort="1.5" velocity="6.18"/>
+    <limit lower="0" upper="2.6155" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="r_lower_leg_link">
     <inertial>
@@ -128,7 +128,7 @@
     <child link="r_ankle_lateral_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.8" upper="0.8" effort="1.5" velocity="6.18"/>
+    <limit lower="-1" upper="0.8" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="r_ankle_lateral_link">
     <inertial>
@@ -171,7 +171,7 @@
     <child link="l_hip_twist_link"/>
     <origin xyz="0 0.0385 -0.0655" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.5" upper="0.5" effort="1.5" velocity="6.18"/>
+    <limit lower="-0.5" upper="0.55" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="l_hip_twist_link">
     <inertial>
@@ -203,7 +203,7 @@
     <child link="l_upper_leg_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2" upper="0.4" effort="1.5" velocity="6.18"/>
+    <limit lower="-2.4" upper="0.5" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="l_upper_leg_link">
     <inertial>
@@ -219,7 +219,7 @@
     <child link="l_lower_leg_link"/>
     <origin xyz="-0.0145 0 -0.075" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2" effort="1.5" velocity="6.18"/>
+    <limit lower="0" upper="2.6155" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="l_lower_leg_link">
     <inertial>
@@ -251,7 +251,7 @@
     <child link="l_ankle_lateral_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.8" upper="0.8" effort="1.5" velocity="6.18"/>
+    <limit lower="-1" upper="0.8" effort="1.5" velocity="6.18"/>
   </joint>
   <link name="l_ankle_lateral_link">
     <inertial>

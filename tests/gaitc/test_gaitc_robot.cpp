@@ -121,8 +121,8 @@ TEST(GaitcRobot, ProjectTablesKeepTheirCrcs) {
     std::string motion;
     std::uint32_t crc32;
   } pinned[] = {
-      {"builtin", 0x518bbfc3u},
-      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0x8cfebf0bu},
+      {"builtin", 0xb5aa9b2cu},
+      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0x77fd6978u},
       {reference_file("data/c3d/walking5.c3d"), 0xc86524ecu},
   };
   for (std::size_t k = 0; k < std::size(pinned); ++k) {
