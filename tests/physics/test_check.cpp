@@ -169,4 +169,26 @@ TEST_F(CheckCommand, TablesForAnotherRobotOrTruncatedAreRefused) {
   EXPECT_EQ(std::count(out.text.begin(), out.text.end(), '\n'), 1) << out.text;
 }
 
+// Ground truth from the real robot: the stock RoboPlus motions walk on real Bioloid Premiums, so a twin in
+// which they do not is wrong. The Init page, imported, stands for a minute; the stock forward walk's
+// stride pages (ff_r_l <-> ff_l_r), imported and played with the file's compliance levels (slope 2^level:
+// 128 on the shoulders, 64 on the ankles, 32 elsewhere), walk 20 strides forward.
+TEST_F(CheckCommand, StockInitPageStandsAndStockWalkWalksTwentyStrides) {
+  const std::string mtn = std::string(GAIT_REFERENCE_DIR) + "/data/roboplus/bio_prm_soccertypea_en.mtn";
+  const std::string gaitc = GAITC_PROGRAM;
+  const std::string file_compliance = " --slope 1:128,2:128,15:64,16:64,17:64,18:64";
+  ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 1 -o " + path("init.gtbl")).status, 0);
+  Output out = run(gaitc + " check " + path("init.gtbl") + " --strides 60" + file_compliance);
+  EXPECT_EQ(out.status, 0) << out.text;
+
+  ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 5,6 -o " + path("walk.gtbl")).status, 0);
+  out = run(gaitc + " check " + path("walk.gtbl") + " --strides 20 --json" + file_compliance);
+  EXPECT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("\"walked\": true"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"strides_completed\": 20"), std::string::npos) << out.text;
+  const auto forward = out.text.find("\"forward_m\": ");
+  ASSERT_NE(forward, std::string::npos);
+  EXPECT_GT(std::stod(out.text.substr(forward + 13)), 0.5) << "20 strides of about 4 cm forward";
+}
+
 }  // namespace

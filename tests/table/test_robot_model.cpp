@@ -30,7 +30,7 @@ TEST(RobotModel, LoadsTheProjectUrdfWithAxesInTheRootFrame) {
   ASSERT_NE(knee, nullptr);
   EXPECT_TRUE(knee->axis_in_root.isApprox(Eigen::Vector3d(0, 1, 0)));
   EXPECT_DOUBLE_EQ(knee->limits.lower_rad, 0.0);
-  EXPECT_DOUBLE_EQ(knee->limits.upper_rad, 2.0);
+  EXPECT_DOUBLE_EQ(knee->limits.upper_rad, 2.6155);  // the servo's travel end, which the stock motions reach
   EXPECT_GT(knee->limits.velocity_rad_s, 0.0);
   EXPECT_TRUE(model.find_joint("r_hip_lateral_joint")->axis_in_root.isApprox(Eigen::Vector3d(-1, 0, 0)));
   EXPECT_TRUE(model.find_joint("l_hip_twist_joint")->axis_in_root.isApprox(Eigen::Vector3d(0, 0, 1)));

@@ -16,10 +16,14 @@ namespace gait::physics {
 namespace {
 
 constexpr double kMicrosecondsPerSecond = 1e6;
-// A foot lands when the floor carries this share of the robot's weight through it, and lifts when the
-// share falls below the second (hysteresis, so that a rocking foot is not counted as many steps).
-constexpr double kStanceWeightShare = 0.2;
-constexpr double kLiftWeightShare = 0.05;
+// A foot is the support foot when the floor carries this share of the robot's weight through it, and
+// stops being it when the share falls below the second (hysteresis, so that a rocking foot is not counted
+// as many steps). Its slide while it supports is slip; a lightly loaded foot brushing the floor in swing
+// (stock Bioloid gaits shuffle) is not.
+constexpr double kStanceWeightShare = 0.6;
+constexpr double kLiftWeightShare = 0.4;
+// The ZMP is reported while the feet carry this share of the weight.
+constexpr double kZmpWeightShare = 0.2;
 // A foot off the floor for less than this has not swung: its next landing continues the same stance.
 constexpr double kSwingMinS = 0.05;
 // The largest SYNC_WRITE: 18 servos of 2 bytes, plus framing.
@@ -138,7 +142,10 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
   double start_heading = 0.0;
   // Stance tracking per foot: where the sole was when it took weight.
   std::array<bool, robot::kLegCount> stance{};
-  std::array<Eigen::Vector2d, robot::kLegCount> stance_origin{};
+  std::array<Eigen::Vector2d, robot::kLegCount> slide_m{};
+  slide_m.fill(Eigen::Vector2d::Zero());
+  std::array<dynamics::SE3, robot::kLegCount> previous_sole{};
+  std::array<Eigen::Vector3d, robot::kLegCount> previous_cop{};
   std::array<bool, robot::kLegCount> ever_loaded{};
   std::array<double, robot::kLegCount> airborne_s{}, lifted_s{};
   const std::array<int, robot::kLegCount> sole_frames{robot.legs[robot::kRightLeg].sole_frame,
@@ -187,12 +194,16 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
     double fz = 0.0;
     Eigen::Vector2d moment = Eigen::Vector2d::Zero();
     std::array<double, robot::kLegCount> foot_fz{};
+    std::array<Eigen::Vector3d, robot::kLegCount> foot_moment{};
+    foot_moment.fill(Eigen::Vector3d::Zero());
     for (const GroundContact& contact : world.ground_contacts()) {
       fz += contact.force_n.z();
       moment += contact.force_n.z() * contact.point_m.head<2>();
       for (std::size_t leg = 0; leg < robot::kLegCount; ++leg)
-        if (robot.biped.model.frames[static_cast<std::size_t>(sole_frames[leg])].body == contact.body)
+        if (robot.biped.model.frames[static_cast<std::size_t>(sole_frames[leg])].body == contact.body) {
           foot_fz[leg] += contact.force_n.z();
+          foot_moment[leg] += contact.force_n.z() * contact.point_m;
+        }
     }
 
     if (walking) {
@@ -207,17 +218,24 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
       ++tracking_samples;
       for (std::size_t leg = 0; leg < robot::kLegCount; ++leg) {
         const bool loaded = foot_fz[leg] > (stance[leg] ? kLiftWeightShare : kStanceWeightShare) * weight_n;
-        const Eigen::Vector2d sole = world.frame_placement(sole_frames[leg]).translation.head<2>();
+        const dynamics::SE3 sole = world.frame_placement(sole_frames[leg]);
         airborne_s[leg] = loaded ? 0.0 : airborne_s[leg] + step_s;
         if (loaded && !stance[leg]) {
           // A landing after a real swing is a new step; after a flicker of the contact, the same stance.
           if (!ever_loaded[leg] || lifted_s[leg] >= kSwingMinS) {
-            stance_origin[leg] = sole;
+            slide_m[leg] = Eigen::Vector2d::Zero();
             ++result.steps;
           }
           ever_loaded[leg] = true;
+        } else if (loaded) {
+          // Slip: how far the foot's material point under its centre of pressure moved over the floor since
+          // the landing (summed step by step, so that jitter cancels and a steady slide adds up). A foot rolling over an edge or its heel does not slide there; one sliding does.
+          const Eigen::Vector3d moved = sole.act(previous_sole[leg].inverse().act(previous_cop[leg]));
+          slide_m[leg] += (moved - previous_cop[leg]).head<2>();
+          result.max_slip_m = std::max(result.max_slip_m, slide_m[leg].norm());
         }
-        if (loaded) result.max_slip_m = std::max(result.max_slip_m, (sole - stance_origin[leg]).norm());
+        if (loaded) previous_cop[leg] = foot_moment[leg] / foot_fz[leg];
+        previous_sole[leg] = sole;
         lifted_s[leg] = airborne_s[leg];
         stance[leg] = loaded;
       }
@@ -231,7 +249,7 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
       for (int j = 0; j < joints; ++j) sample.q_rad.push_back(world.joint_angle_rad(j));
       sample.com_m = world.center_of_mass_m();
       sample.normal_force_n = fz;
-      sample.zmp_valid = fz > kStanceWeightShare * weight_n;
+      sample.zmp_valid = fz > kZmpWeightShare * weight_n;
       if (sample.zmp_valid) sample.zmp_m = moment / fz;
       sample.tilt_rad = tilt;
       result.trace.push_back(std::move(sample));
