@@ -247,6 +247,10 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
       sample.t_s = t_s;
       sample.base = base;
       for (int j = 0; j < joints; ++j) sample.q_rad.push_back(world.joint_angle_rad(j));
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        sample.torque_nm.push_back(rig.torque_nm(world, k));
+        sample.goal_units.push_back(bus.servo(ids[k])->goal_position());
+      }
       sample.com_m = world.center_of_mass_m();
       sample.normal_force_n = fz;
       sample.zmp_valid = fz > kZmpWeightShare * weight_n;

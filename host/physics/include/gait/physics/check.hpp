@@ -59,6 +59,8 @@ struct TraceSample {
   double t_s = 0.0;               ///< from the start of the walk (negative while standing up)
   dynamics::SE3 base;             ///< the torso in the world
   std::vector<double> q_rad;      ///< joint angles, by coordinate
+  std::vector<double> torque_nm;  ///< each servo's torque on its joint, servo-map order
+  std::vector<double> goal_units; ///< each servo's Goal Position, servo-map order
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   bool zmp_valid = false;         ///< the feet carry weight
   Eigen::Vector2d zmp_m = Eigen::Vector2d::Zero();  ///< the centre of pressure of the floor contacts
