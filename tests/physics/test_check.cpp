@@ -191,4 +191,66 @@ TEST_F(CheckCommand, StockInitPageStandsAndStockWalkWalksTwentyStrides) {
   EXPECT_GT(std::stod(out.text.substr(forward + 13)), 0.5) << "20 strides of about 4 cm forward";
 }
 
+// Firmware in the loop: the firmware core on the POSIX board, against the simulated servos and the GS-12
+// model, boots, calibrates its gyro at rest (OK), moves to the first key itself, walks the stock stride
+// pages 20 strides when asked and stops at READY. The balance gains have the roll groups negated (hip
+// roll -16, ankle roll -32, half the defaults): with the firmware's own roll signs the twin's robot
+// rolls over (the mounting signs are UNCONFIRMED, README "gaitc check").
+TEST_F(CheckCommand, StockWalkWithTheFirmwareInTheLoopWalksAndStops) {
+  const std::string mtn = std::string(GAIT_REFERENCE_DIR) + "/data/roboplus/bio_prm_soccertypea_en.mtn";
+  const std::string gaitc = GAITC_PROGRAM;
+  ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 5,6 -o " + path("walk.gtbl")).status, 0);
+  const std::string flags = " --firmware --strides 20 --json --slope 1:128,2:128,15:64,16:64,17:64,18:64"
+                            " --balance-gains -16,19,58,-32";
+  const Output out = run(gaitc + " check " + path("walk.gtbl") + flags);
+  EXPECT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("\"walked\": true"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"firmware_gyro\": \"OK"), std::string::npos) << out.text;
+  std::size_t at = 0;
+  for (const char* state : {"BOOT", "CALIBRATE", "READY", "WALK", "STOPPING", "READY"}) {
+    at = out.text.find(std::string("\"state\": \"") + state + "\"", at);
+    ASSERT_NE(at, std::string::npos) << state << " missing or out of order: " << out.text;
+    ++at;
+  }
+  EXPECT_EQ(out.text.find("FALLBACK"), std::string::npos) << out.text;
+}
+
+// A hard lateral push mid-walk knocks the robot over, and the firmware's fall detection (the gyro rates)
+// fires FALLBACK before the torso passes 60 degrees; it ends in SAFE with every servo's torque off.
+TEST_F(CheckCommand, HardPushMakesItFallAndTheFirmwareFallsBackInTime) {
+  const std::string mtn = std::string(GAIT_REFERENCE_DIR) + "/data/roboplus/bio_prm_soccertypea_en.mtn";
+  const std::string gaitc = GAITC_PROGRAM;
+  ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 5,6 -o " + path("walk.gtbl")).status, 0);
+  const Output out = run(gaitc + " check " + path("walk.gtbl") +
+                         " --firmware --strides 20 --json --slope 1:128,2:128,15:64,16:64,17:64,18:64"
+                         " --balance-gains -16,19,58,-32 --push-lateral-n-s 1.0");
+  EXPECT_EQ(out.status, 5) << out.text;
+  EXPECT_NE(out.text.find("\"fell\": true"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"firmware_fell_back\": true"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"firmware_final_state\": \"SAFE\""), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"torque_off_at_end\": true"), std::string::npos) << out.text;
+  const auto tilt = out.text.find("\"fallback_tilt_deg\": ");
+  ASSERT_NE(tilt, std::string::npos) << out.text;
+  EXPECT_LT(std::stod(out.text.substr(tilt + 21)), 60.0) << out.text;
+}
+
+// A servo unplugged before the run stops answering the firmware's status polls: the firmware falls back
+// (servo not answering) instead of walking, and the check fails.
+TEST(PhysicsCheck, UnpluggedServoWithTheFirmwareEndsInFallback) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions options;
+  options.firmware = true;
+  options.strides = 3;
+  for (std::size_t k = 0; k < robot.servos.channels.size(); ++k)
+    if (robot.servos.channels[k].dxl_id == 5) options.unplugged_channels.push_back(k);  // right elbow
+  const auto result = run_firmware_check(robot, standing_table(robot), options);
+  EXPECT_FALSE(result.walked());
+  EXPECT_TRUE(result.firmware_fell_back || result.firmware_never_walked);
+  EXPECT_NE(result.fallback_causes.find("servo not answering"), std::string::npos) << result.fallback_causes;
+  ASSERT_FALSE(result.firmware_states.empty());
+  bool fell_back = false;
+  for (const auto& state : result.firmware_states) fell_back = fell_back || state.state == "FALLBACK" || state.state == "SAFE";
+  EXPECT_TRUE(fell_back);
+}
+
 }  // namespace

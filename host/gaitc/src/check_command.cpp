@@ -22,7 +22,7 @@ namespace {
 const char* const kHelp =
     "usage: gaitc check TABLE [--strides N] [--json] [--friction MU] [--compliance-slope S]\n"
     "                   [--slope ID:S,...] [--push-lateral-n-s P] [--tilt-deg ROLL,PITCH] [--torque-off]\n"
-    "                   [--trace FILE.csv] [--robot URDF] [--servo-map CSV]\n"
+    "                   [--firmware] [--seed S] [--trace FILE.csv] [--robot URDF] [--servo-map CSV]\n"
     "\n"
     "Plays a gait table on the robot in a physics simulation (Bullet, double precision, 1 kHz) with the\n"
     "AX-12A servo model on every joint (compliance margin, slope and Punch, torque limit, the motor's\n"
@@ -40,6 +40,13 @@ const char* const kHelp =
     "  --push-lateral-n-s P    a push of P N*s to the robot's left on the torso at mid-walk, over 0.1 s\n"
     "  --tilt-deg ROLL,PITCH   start tilted by these angles\n"
     "  --torque-off            leave the servos unpowered (the robot must collapse: a check of the check)\n"
+    "  --firmware              firmware in the loop: the firmware core on the POSIX board plays the table\n"
+    "                          (BOOT, gyro calibration at rest, its own READY, WALK for N strides, STOP) with\n"
+    "                          its gyro balance and fall detection on; a fallback fails the check\n"
+    "  --seed S                seed of the gyro noise (default 1)\n"
+    "  --balance-gains H,K,A,R with --firmware: the gyro balance gains of hip roll, knee, ankle pitch and\n"
+    "                          ankle roll, in 1/256 servo unit per ADC count, each within +-1024 (default:\n"
+    "                          the firmware's 32,19,58,64; 0,0,0,0 turns balance off)\n"
     "  --trace FILE.csv        write the run: time, torso pose, tilt, centre of mass, floor force, ZMP\n"
     "  --robot URDF            robot model (default: the project's)\n"
     "  --servo-map CSV         servo map (default: the project's servo_map.csv)\n"
@@ -50,7 +57,8 @@ const std::vector<OptionSpec> kOptions = {
     {"--strides", "", true},  {"--json", "", false},      {"--friction", "", true},
     {"--compliance-slope", "", true}, {"--slope", "", true}, {"--push-lateral-n-s", "", true},
     {"--tilt-deg", "", true}, {"--torque-off", "", false}, {"--trace", "", true},
-    {"--robot", "", true},    {"--servo-map", "", true},
+    {"--robot", "", true},    {"--servo-map", "", true}, {"--firmware", "", false},
+    {"--seed", "", true}, {"--balance-gains", "", true},
 };
 
 constexpr int kSlopeMax = 254;
@@ -126,6 +134,16 @@ int run_check(const std::vector<std::string>& args) {
     options.initial_pitch_rad = gait::rad_from_deg(parse_number("--tilt-deg", parts[1]));
   }
   options.torque_on = !arguments.flag("--torque-off");
+  options.firmware = arguments.flag("--firmware");
+  if (auto gains = arguments.value("--balance-gains")) {
+    const auto parts = split(*gains, ',');
+    if (parts.size() != 4) throw OptionError("--balance-gains", "give four gains: hip roll, knee, ankle pitch, ankle roll");
+    std::array<std::int16_t, 4> values{};
+    for (std::size_t g = 0; g < 4; ++g)
+      values[g] = static_cast<std::int16_t>(parse_integer("--balance-gains", parts[g], -1024, 1024));
+    options.balance_gains = values;
+  }
+  if (auto seed = arguments.integer_in("--seed", 0, 1LL << 53)) options.seed = static_cast<std::uint64_t>(*seed);
   const bool json = arguments.flag("--json");
 
   const gait::table::Table table = gait::table::Table::read(table_path);
@@ -139,7 +157,7 @@ int run_check(const std::vector<std::string>& args) {
     options.push = p;
   }
 
-  const gait::physics::CheckResult result = gait::physics::run_open_loop_check(robot, table, options);
+  const gait::physics::CheckResult result = gait::physics::run_check(robot, table, options);
   if (auto trace = arguments.value("--trace")) gait::write_file_atomic(*trace, trace_csv(result));
 
   const bool walked = result.walked();
@@ -152,7 +170,23 @@ int run_check(const std::vector<std::string>& args) {
     out.member("forward_m", result.forward_m).member("lateral_m", result.lateral_m);
     out.member("heading_drift_deg", gait::deg_from_rad(result.heading_drift_rad));
     out.member("steps", result.steps).member("max_slip_m", result.max_slip_m);
+    out.member("peak_roll_rate_deg_s", result.peak_roll_rate_deg_s)
+        .member("peak_pitch_rate_deg_s", result.peak_pitch_rate_deg_s);
     out.member("standing_height_m", result.standing_height_m).member("simulated_s", result.simulated_s);
+    if (options.firmware) {
+      out.member("firmware_fell_back", result.firmware_fell_back).member("fallback_causes", result.fallback_causes);
+      if (result.firmware_fell_back)
+        out.member("fallback_time_s", result.fallback_time_s)
+            .member("fallback_tilt_deg", gait::deg_from_rad(result.fallback_tilt_rad));
+      out.member("firmware_gyro", result.firmware_gyro).member("firmware_final_state", result.firmware_final_state).member("torque_off_at_end", result.firmware_torque_off);
+      out.key("firmware_states").begin_array(gait::JsonWriter::Layout::kInline);
+      for (const auto& state : result.firmware_states) {
+        out.begin_object(gait::JsonWriter::Layout::kInline);
+        out.member("t_s", state.t_s).member("state", state.state);
+        out.end_object();
+      }
+      out.end_array();
+    }
     out.key("joints").begin_array();
     for (std::size_t k = 0; k < result.joints.size(); ++k) {
       const auto& channel = robot.servos.channels[k];
@@ -167,9 +201,14 @@ int run_check(const std::vector<std::string>& args) {
     out.end_object();
     std::fputs(out.str().c_str(), stdout);
   } else {
-    if (result.fell)
+    if (result.firmware_never_walked)
+      std::printf("NO WALK: the firmware never stood ready at the first key (last state %s)\n",
+                  result.firmware_final_state.c_str());
+    else if (result.fell)
       std::printf("FALLS: %s at %.2f s into the walk, after %.0f of %d strides\n", result.fall_reason.c_str(),
                   result.fall_time_s, result.strides_completed, options.strides);
+    else if (result.firmware_fell_back)
+      std::printf("FALLBACK: the firmware fell back (%s) without a fall\n", result.fallback_causes.c_str());
     else if (!result.slip_ok)
       std::printf("SLIPS: a stance foot slid %.1f mm in one step (limit %.0f mm)\n", 1e3 * result.max_slip_m,
                   1e3 * options.slip_limit_m);
@@ -178,6 +217,17 @@ int run_check(const std::vector<std::string>& args) {
     std::printf("travel %.1f mm forward, %.1f mm left, heading drift %.1f deg; %d foot landings, largest slip %.1f mm\n",
                 1e3 * result.forward_m, 1e3 * result.lateral_m, gait::deg_from_rad(result.heading_drift_rad), result.steps,
                 1e3 * result.max_slip_m);
+    if (options.firmware) {
+      std::printf("firmware (gyro %s):", result.firmware_gyro.c_str());
+      for (const auto& state : result.firmware_states) std::printf(" %s@%.2fs", state.state.c_str(), state.t_s);
+      std::printf("\n");
+      if (result.firmware_fell_back)
+        std::printf("firmware fell back at %.2f s (%s) with the torso at %.0f deg; ends %s, torque %s\n",
+                    result.fallback_time_s, result.fallback_causes.c_str(), gait::deg_from_rad(result.fallback_tilt_rad),
+                    result.firmware_final_state.c_str(), result.firmware_torque_off ? "off" : "on");
+    }
+    std::printf("torso rates: roll up to %.0f deg/s, pitch up to %.0f deg/s\n", result.peak_roll_rate_deg_s,
+                result.peak_pitch_rate_deg_s);
     std::printf("%-24s %3s %10s %12s %12s\n", "joint", "id", "peak_N*m", "max_err_u", "rms_err_u");
     for (std::size_t k = 0; k < result.joints.size(); ++k) {
       const auto& channel = robot.servos.channels[k];

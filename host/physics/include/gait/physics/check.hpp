@@ -10,6 +10,7 @@
 /// stance foot slips further than a limit. Deterministic: the same inputs give the same figures.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -52,6 +53,20 @@ struct CheckOptions {
   /// Servo channels (servo-map order) whose servo is unplugged.
   std::vector<std::size_t> unplugged_channels;
   double trace_rate_hz = 125.0;  ///< samples kept for plots and animations
+  /// Firmware in the loop: the firmware core on the POSIX board plays the table instead of the open-loop
+  /// player (run_firmware_check).
+  bool firmware = false;
+  std::uint64_t seed = 1;        ///< the gyro noise's (firmware in the loop)
+  /// The firmware's gyro balance gains (hip roll, knee, ankle pitch, ankle roll; 1/256 servo unit per
+  /// 12-bit count, firmware/core/balance.h); unset: the firmware's defaults. All 0 turns balance off
+  /// (fall detection stays on).
+  std::optional<std::array<std::int16_t, 4>> balance_gains;
+};
+
+/// A state the firmware entered, and when (walk time).
+struct FirmwareState {
+  double t_s = 0.0;
+  std::string state;  ///< app_state_name()
 };
 
 /// One sample of the run, for plots and animations.
@@ -84,15 +99,40 @@ struct CheckResult {
   double max_slip_m = 0.0;       ///< largest stance-foot slide in one step
   int steps = 0;                 ///< foot landings counted
   double standing_height_m = 0.0;
+  /// The torso's largest roll and pitch rates while walking (what the gyro's two axes see).
+  double peak_roll_rate_deg_s = 0.0, peak_pitch_rate_deg_s = 0.0;
   std::vector<JointFigures> joints;  ///< servo-map order
   std::vector<TraceSample> trace;
   double simulated_s = 0.0;
-  bool walked() const { return !fell && slip_ok; }
   bool slip_ok = true;
+  // Firmware in the loop only.
+  std::vector<FirmwareState> firmware_states;  ///< every state change, from BOOT
+  bool firmware_fell_back = false;             ///< FALLBACK (or SAFE) came, at any time of the run
+  std::string fallback_causes;                 ///< the fault log's causes, in words
+  double fallback_time_s = 0.0;                ///< when FALLBACK fired (walk time)
+  double fallback_tilt_rad = 0.0;              ///< the torso's tilt then
+  bool firmware_never_walked = false;          ///< READY never reached the first key in time
+  bool firmware_torque_off = false;            ///< every servo's torque was off at the end
+  std::string firmware_final_state;
+  std::string firmware_gyro;                   ///< the gyro calibration's outcome (gyro_status_name)
+  bool walked() const { return !fell && slip_ok && !firmware_fell_back && !firmware_never_walked; }
 };
 
 /// Plays `table` open loop; servos the table does not drive hold the zero pose. Throws
 /// InputError(table.source(), ...) if the table drives a servo the robot lacks.
 CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options);
+
+/// The same check with the firmware in the loop: the firmware core, unmodified, on the POSIX board in
+/// virtual time (one instance per process: not reentrant), its Dynamixel port on the simulated servos and
+/// its gyro ports fed by the GS-12 model (gyro.hpp) from the torso's rates. The run goes BOOT ->
+/// CALIBRATE (at rest) -> READY (the firmware's own move to the first key) -> WALK, requested once READY
+/// is there, for N strides -> STOP -> STOPPING -> READY, with gyro balance and fall detection active. A
+/// fallback at any time fails the check (the states and causes are in the result); the run then goes on
+/// for 2 s to show how it ends. The servos hold the zero pose, powered, from the start (a user holds a
+/// real robot up until its controller moves it), and the robot stands still for settle_s before boot.
+CheckResult run_firmware_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options);
+
+/// run_firmware_check if options.firmware, else run_open_loop_check.
+CheckResult run_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options);
 
 }  // namespace gait::physics
