@@ -13,6 +13,7 @@
 
 #include "gait/common/file_io.hpp"
 #include "gait/physics/check.hpp"
+#include "gait/physics/sweep.hpp"
 #include "gait/table/writer.hpp"
 #include "physics_test_support.hpp"
 
@@ -251,6 +252,39 @@ TEST(PhysicsCheck, UnpluggedServoWithTheFirmwareEndsInFallback) {
   bool fell_back = false;
   for (const auto& state : result.firmware_states) fell_back = fell_back || state.state == "FALLBACK" || state.state == "SAFE";
   EXPECT_TRUE(fell_back);
+}
+
+// A sweep draws its worlds from the seed: the same seed gives the same worlds and verdicts, each world's
+// perturbations lie inside the documented ranges, and worlds differ from one another.
+TEST(PhysicsSweep, WorldsComeFromTheSeedWithinTheirRanges) {
+  const auto& robot = physics_test::bioloid();
+  CheckOptions check;
+  check.strides = 1;
+  gait::physics::SweepOptions sweep;
+  sweep.worlds = 3;
+  sweep.seed = 11;
+  sweep.push_n_s = 0.2;
+  const auto table = standing_table(robot, 500'000);
+  const auto a = gait::physics::run_sweep(robot, table, check, sweep);
+  const auto b = gait::physics::run_sweep(robot, table, check, sweep);
+  ASSERT_EQ(a.worlds.size(), 3u);
+  for (std::size_t i = 0; i < a.worlds.size(); ++i) {
+    const auto& w = a.worlds[i];
+    EXPECT_EQ(w.seed, 11u + i);
+    EXPECT_EQ(w.verdict, b.worlds[i].verdict);
+    EXPECT_EQ(w.forward_m, b.worlds[i].forward_m);
+    EXPECT_GE(w.mass_scale_min, 0.9);
+    EXPECT_LE(w.mass_scale_max, 1.1);
+    EXPECT_GE(w.friction, 0.3);
+    EXPECT_LE(w.friction, 0.8);
+    EXPECT_GE(w.slope_factor, 0.5);
+    EXPECT_LE(w.slope_factor, 2.0);
+    EXPECT_LE(w.backlash_deg, 0.5);
+    EXPECT_LE(std::abs(w.tilt_roll_deg), 2.0);
+    EXPECT_LE(std::abs(w.tilt_pitch_deg), 2.0);
+    EXPECT_EQ(std::abs(w.push_n_s), 0.2);
+  }
+  EXPECT_NE(a.worlds[0].friction, a.worlds[1].friction);
 }
 
 }  // namespace

@@ -8,11 +8,13 @@
 
 #include "arguments.hpp"
 #include "commands.hpp"
+#include "console.hpp"
 #include "gait/common/angles.hpp"
 #include "gait/common/file_io.hpp"
 #include "gait/common/json.hpp"
 #include "gait/common/text.hpp"
 #include "gait/physics/check.hpp"
+#include "gait/physics/sweep.hpp"
 #include "gait/robot/robot.hpp"
 #include "gait/table/table.hpp"
 
@@ -22,7 +24,8 @@ namespace {
 const char* const kHelp =
     "usage: gaitc check TABLE [--strides N] [--json] [--friction MU] [--compliance-slope S]\n"
     "                   [--slope ID:S,...] [--push-lateral-n-s P] [--tilt-deg ROLL,PITCH] [--torque-off]\n"
-    "                   [--firmware] [--seed S] [--trace FILE.csv] [--robot URDF] [--servo-map CSV]\n"
+    "                   [--firmware] [--seed S] [--sweep K [--sweep-push-n-s P]] [--trace FILE.csv]\n"
+    "                   [--robot URDF] [--servo-map CSV]\n"
     "\n"
     "Plays a gait table on the robot in a physics simulation (Bullet, double precision, 1 kHz) with the\n"
     "AX-12A servo model on every joint (compliance margin, slope and Punch, torque limit, the motor's\n"
@@ -44,6 +47,10 @@ const char* const kHelp =
     "                          (BOOT, gyro calibration at rest, its own READY, WALK for N strides, STOP) with\n"
     "                          its gyro balance and fall detection on; a fallback fails the check\n"
     "  --seed S                seed of the gyro noise (default 1)\n"
+    "  --sweep K               run K perturbed worlds (seeds S..S+K-1): masses +-10 %, centres of mass +-5 mm,\n"
+    "                          friction 0.3-0.8, compliance slopes x2^+-1, backlash 0-0.5 deg, start tilt\n"
+    "                          +-2 deg; print each and the share that walks; exit 5 unless all walk\n"
+    "  --sweep-push-n-s P      in a sweep, also push each world sideways by P N*s mid-walk\n"
     "  --balance-gains H,K,A,R with --firmware: the gyro balance gains of hip roll, knee, ankle pitch and\n"
     "                          ankle roll, in 1/256 servo unit per ADC count, each within +-1024 (default:\n"
     "                          the firmware's 32,19,58,64; 0,0,0,0 turns balance off)\n"
@@ -58,7 +65,7 @@ const std::vector<OptionSpec> kOptions = {
     {"--compliance-slope", "", true}, {"--slope", "", true}, {"--push-lateral-n-s", "", true},
     {"--tilt-deg", "", true}, {"--torque-off", "", false}, {"--trace", "", true},
     {"--robot", "", true},    {"--servo-map", "", true}, {"--firmware", "", false},
-    {"--seed", "", true}, {"--balance-gains", "", true},
+    {"--seed", "", true}, {"--balance-gains", "", true}, {"--sweep", "", true}, {"--sweep-push-n-s", "", true},
 };
 
 constexpr int kSlopeMax = 254;
@@ -104,6 +111,46 @@ std::string trace_csv(const gait::physics::CheckResult& result) {
            "\n";
   }
   return csv;
+}
+
+// Prints a sweep's worlds and its summary; true if every world walked.
+bool print_sweep(const gait::physics::SweepResult& sweep, bool json, const std::string& table_path) {
+  const int worst = sweep.worst();
+  if (json) {
+    gait::JsonWriter out(2, 6);
+    out.begin_object();
+    out.member("table", table_path).member("worlds", static_cast<int>(sweep.worlds.size()));
+    out.member("walked_share", sweep.walked_share()).member("worst", worst);
+    out.key("results").begin_array();
+    for (const auto& w : sweep.worlds) {
+      out.begin_object(gait::JsonWriter::Layout::kInline);
+      out.member("seed", static_cast<long long>(w.seed)).member("walked", w.walked).member("verdict", w.verdict);
+      out.member("fail_time_s", w.fail_time_s).member("strides_completed", w.strides_completed);
+      out.member("forward_m", w.forward_m).member("friction", w.friction).member("slope_factor", w.slope_factor);
+      out.member("mass_scale_min", w.mass_scale_min).member("mass_scale_max", w.mass_scale_max);
+      out.member("backlash_deg_max", w.backlash_deg).member("tilt_roll_deg", w.tilt_roll_deg);
+      out.member("tilt_pitch_deg", w.tilt_pitch_deg).member("push_n_s", w.push_n_s).member("push_at_s", w.push_at_s);
+      out.end_object();
+    }
+    out.end_array();
+    out.end_object();
+    std::fputs(out.str().c_str(), stdout);
+  } else {
+    std::printf("%6s %-6s %8s %6s %6s %7s %7s %6s  %s\n", "seed", "walks", "strides", "mu", "slope", "tilt_r", "tilt_p",
+                "push", "verdict");
+    for (const auto& w : sweep.worlds)
+      std::printf("%6llu %-6s %8.0f %6.2f %6.2f %7.2f %7.2f %6.2f  %s\n", static_cast<unsigned long long>(w.seed),
+                  w.walked ? "yes" : "no", w.strides_completed, w.friction, w.slope_factor, w.tilt_roll_deg,
+                  w.tilt_pitch_deg, w.push_n_s, w.verdict.c_str());
+    std::printf("%.0f %% of %zu worlds walk", 100.0 * sweep.walked_share(), sweep.worlds.size());
+    if (worst >= 0) {
+      const auto& w = sweep.worlds[static_cast<std::size_t>(worst)];
+      std::printf("; worst: seed %llu, %s at %.2f s", static_cast<unsigned long long>(w.seed), w.verdict.c_str(),
+                  w.fail_time_s);
+    }
+    std::printf("\n");
+  }
+  return worst < 0;
 }
 
 }  // namespace
@@ -157,6 +204,14 @@ int run_check(const std::vector<std::string>& args) {
     options.push = p;
   }
 
+  if (auto worlds = arguments.integer_in("--sweep", 1, 100000)) {
+    gait::physics::SweepOptions sweep;
+    sweep.worlds = static_cast<int>(*worlds);
+    sweep.seed = options.seed;
+    if (auto push = arguments.value("--sweep-push-n-s")) sweep.push_n_s = parse_number("--sweep-push-n-s", *push);
+    const gait::physics::SweepResult result = gait::physics::run_sweep(robot, table, options, sweep, terminal_progress());
+    return print_sweep(result, json, table_path) ? kExitOk : kExitFell;
+  }
   const gait::physics::CheckResult result = gait::physics::run_check(robot, table, options);
   if (auto trace = arguments.value("--trace")) gait::write_file_atomic(*trace, trace_csv(result));
 

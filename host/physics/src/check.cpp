@@ -114,6 +114,7 @@ class Run {
       channel_of_table_joint_.push_back(static_cast<std::size_t>(channel - robot.servos.channels.data()));
     }
     ids_ = ids_of(robot);
+    for (std::size_t k = 0; k < options.motors.size() && k < ids_.size(); ++k) rig_.set_motor(k, options.motors[k]);
     for (std::size_t channel : options.unplugged_channels) {
       simbus::Ax12Fault fault;
       fault.absent = true;
@@ -198,7 +199,8 @@ class Run {
     const double walked_s = result_.fell ? std::max(0.0, result_.fall_time_s)
                             : walk_end_s_ ? *walk_end_s_ - start
                                           : std::min(walk_s, walk_time_s());
-    result_.strides_completed = period_s > 0.0 && walk_start_s_ ? std::floor(walked_s / period_s + 1e-9) : 0.0;
+    result_.strides_completed =
+        period_s > 0.0 && walk_start_s_ ? std::min<double>(options_.strides, std::floor(walked_s / period_s + 1e-9)) : 0.0;
     result_.simulated_s = time_s();
     const dynamics::SE3 end_base = world_.base_placement();
     const Eigen::Vector2d travel = (end_base.translation - walk_start_base_.translation).head<2>();

@@ -39,6 +39,8 @@ struct CheckOptions {
   double hold_after_s = 1.0;    ///< holding the last goals after the last stride
   WorldParameters world;
   simbus::Ax12Motor motor;
+  /// Per servo-map channel, overriding `motor` (e.g. a sweep's backlash per servo); empty: `motor` for all.
+  std::vector<simbus::Ax12Motor> motors;
   /// Compliance slope written to every servo (CW and CCW) before anything moves; unset: the servos'
   /// factory 32. Per-ID slopes (e.g. a RoboPlus file's levels) override it.
   std::optional<int> compliance_slope;
