@@ -6,7 +6,7 @@ else()
   set(test_model_dir "${PROJECT_SOURCE_DIR}/models/bioloid_typea")
 endif()
 
-add_executable(test_physics test_world.cpp test_servos.cpp test_check.cpp)
+add_executable(test_physics test_world.cpp test_servos.cpp test_check.cpp test_cross_check.cpp)
 target_link_libraries(test_physics PRIVATE gait_physics gait_table gait_robot gait_dynamics gait_simbus gait_common
                                            GTest::gtest_main gait_host_warnings)
 target_compile_definitions(test_physics PRIVATE

@@ -228,12 +228,14 @@ class Run {
     const double tilt = tilt_of(base);
     // Floor reaction and centre of pressure; each foot's share for its stance.
     double fz = 0.0;
+    Eigen::Vector3d floor_force = Eigen::Vector3d::Zero();
     Eigen::Vector2d moment = Eigen::Vector2d::Zero();
     std::array<double, robot::kLegCount> foot_fz{};
     std::array<Eigen::Vector3d, robot::kLegCount> foot_moment{};
     foot_moment.fill(Eigen::Vector3d::Zero());
     for (const GroundContact& contact : world_.ground_contacts()) {
       fz += contact.force_n.z();
+      floor_force += contact.force_n;
       moment += contact.force_n.z() * contact.point_m.head<2>();
       for (std::size_t leg = 0; leg < robot::kLegCount; ++leg)
         if (robot_.biped.model.frames[static_cast<std::size_t>(sole_frames_[leg])].body == contact.body) {
@@ -282,6 +284,10 @@ class Run {
       }
     }
 
+    fz_sum_ += fz;
+    floor_force_sum_ += floor_force;
+    moment_sum_ += moment;
+    ++steps_since_trace_;
     const double now_s = time_s();
     if (now_s + 1e-9 >= next_trace_s_) {
       next_trace_s_ += 1.0 / options_.trace_rate_hz;
@@ -294,9 +300,17 @@ class Run {
         sample.goal_units.push_back(bus_.servo(ids_[k])->goal_position());
       }
       sample.com_m = world_.center_of_mass_m();
-      sample.normal_force_n = fz;
-      sample.zmp_valid = fz > kZmpWeightShare * weight_n_;
-      if (sample.zmp_valid) sample.zmp_m = moment / fz;
+      // Floor force and centre of pressure averaged over the steps since the last sample: the servos'
+      // hunting shakes the robot faster than the trace samples, and a sampled value would alias it.
+      const double steps = static_cast<double>(std::max<std::size_t>(1, steps_since_trace_));
+      sample.normal_force_n = fz_sum_ / steps;
+      sample.floor_force_n = floor_force_sum_ / steps;
+      sample.zmp_valid = sample.normal_force_n > kZmpWeightShare * weight_n_;
+      if (sample.zmp_valid) sample.zmp_m = moment_sum_ / fz_sum_;
+      fz_sum_ = 0.0;
+      floor_force_sum_.setZero();
+      moment_sum_.setZero();
+      steps_since_trace_ = 0;
       sample.tilt_rad = tilt;
       result_.trace.push_back(std::move(sample));
     }
@@ -334,6 +348,11 @@ class Run {
   std::vector<double> tracking_sum_sq_;
   std::size_t tracking_samples_ = 0;
   double next_trace_s_ = 0.0;
+  // Floor force sums since the last trace sample.
+  double fz_sum_ = 0.0;
+  Eigen::Vector3d floor_force_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d moment_sum_ = Eigen::Vector2d::Zero();
+  std::size_t steps_since_trace_ = 0;
   // Stance tracking per foot.
   std::array<int, robot::kLegCount> sole_frames_{};
   std::array<bool, robot::kLegCount> stance_{};

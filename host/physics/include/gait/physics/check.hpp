@@ -79,9 +79,11 @@ struct TraceSample {
   std::vector<double> torque_nm;  ///< each servo's torque on its joint, servo-map order
   std::vector<double> goal_units; ///< each servo's Goal Position, servo-map order
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
+  // The floor's reaction, averaged over the physics steps since the previous sample:
   bool zmp_valid = false;         ///< the feet carry weight
   Eigen::Vector2d zmp_m = Eigen::Vector2d::Zero();  ///< the centre of pressure of the floor contacts
   double normal_force_n = 0.0;
+  Eigen::Vector3d floor_force_n = Eigen::Vector3d::Zero();  ///< the floor's total force on the robot
   double tilt_rad = 0.0;
 };
 
