@@ -8,7 +8,7 @@ endif()
 add_executable(gaitc
   src/main.cpp src/arguments.cpp src/console.cpp src/inputs.cpp
   src/compile_command.cpp src/info_command.cpp src/export_command.cpp src/motion_command.cpp src/dynamics_command.cpp src/import_mtn_command.cpp src/capture_summary.cpp
-  src/filter_report.cpp src/check_command.cpp)
+  src/filter_report.cpp src/check_report.cpp src/check_command.cpp)
 target_link_libraries(gaitc PRIVATE gait_common gait_robot gait_motion gait_capture gait_retarget gait_filter gait_dynamics gait_roboplus gait_table gait_physics gait_host_warnings)
 # The default robot is the project's model, found through the source tree the binary was built from.
 target_compile_definitions(gaitc PRIVATE

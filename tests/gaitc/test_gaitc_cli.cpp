@@ -69,14 +69,19 @@ bool plots_available() {
   return std::system(command.c_str()) == 0;
 }
 
-// The plot files a report directory holds when the plots were made.
+// The plot files a report directory holds when the plots were made, and those the physics check adds.
 const std::vector<std::string> kPlotFiles = {"friction.png", "index.html", "joints.png", "torques.png", "torso.png", "zmp.png"};
+const std::vector<std::string> kCheckDataFiles = {"check_frames.csv", "check_series.csv"};
+const std::vector<std::string> kCheckPlotFiles = {"torques_check.png", "walk.gif", "zmp_check.png"};
 
-// A report directory holds report.json and series.csv, and the plots exactly when `plotted`; nothing
-// else, in particular no temporary file of an interrupted write.
-void expect_report_files(const fs::path& dir, bool plotted) {
+// A report directory holds report.json and series.csv, the plots exactly when `plotted`, the physics
+// check's series and (when plotted) its plots exactly when `checked`; nothing else, in particular no
+// temporary file of an interrupted write.
+void expect_report_files(const fs::path& dir, bool plotted, bool checked) {
   std::vector<std::string> expected = {"report.json", "series.csv"};
   if (plotted) expected.insert(expected.end(), kPlotFiles.begin(), kPlotFiles.end());
+  if (checked) expected.insert(expected.end(), kCheckDataFiles.begin(), kCheckDataFiles.end());
+  if (checked && plotted) expected.insert(expected.end(), kCheckPlotFiles.begin(), kCheckPlotFiles.end());
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(files_in(dir), expected) << dir;
 }
@@ -99,6 +104,85 @@ void expect_one_line_error(const GaitcRun& run, int exit_code, const std::string
 
 void write_text(const fs::path& path, const std::string& text) { gait::write_file_atomic(path.string(), text); }
 
+// dir/custom, a report directory holding `files` of an earlier compile, which a new one must not leave.
+fs::path report_of_an_earlier_run(const fs::path& dir, const std::vector<std::string>& files) {
+  const fs::path report = dir / "custom";
+  fs::create_directory(report);
+  for (const std::string& name : files) write_text(report / name, "the " + name + " of an earlier run");
+  return report;
+}
+
+}  // namespace
+
+// The physics check of a compile (run by default, 5 strides), as the summary and the report show it:
+// - the summary ends with the verdict line, and report.json's physics_check says the same;
+// - check_series.csv is the check's trace next to the filter's plan, aligned in time: during the walk
+//   the planned torque of a joint is the filter's own (series.csv) at the same time of the stride, and
+//   both the measured and the planned ZMP are there while the feet carry weight;
+// - check_frames.csv is the stick figure from the trace's pose through the forward kinematics: standing
+//   at the start, every heel and toe is on the floor.
+namespace {
+void expect_physics_check_report(const GaitcRun& run, const fs::path& report, const std::string& json,
+                                 const std::vector<std::vector<std::string>>& series) {
+  const std::vector<std::string_view> out_lines = gait::split_lines(run.out);
+  ASSERT_FALSE(out_lines.empty());
+  const std::string verdict(out_lines.back());
+  ASSERT_EQ(verdict.rfind("physics check: ", 0), 0u) << "the summary's last line is the verdict: " << run.out;
+  const std::string summary = verdict.substr(std::string("physics check: ").size());
+  EXPECT_TRUE(summary.rfind("FALLS: ", 0) == 0 || summary.rfind("SLIPS: ", 0) == 0 || summary == "WALKS: 5 strides")
+      << summary;
+  if (summary.rfind("FALLS: ", 0) == 0) {
+    EXPECT_NE(summary.find(" of 5 strides"), std::string::npos) << summary;
+  }
+  EXPECT_NE(json.find("\"physics_check\": {"), std::string::npos);
+  EXPECT_NE(json.find("\"summary\": \"" + summary + "\""), std::string::npos) << "report.json has the same verdict";
+  EXPECT_EQ(json_number(json, "strides_planned"), 5.0);
+  EXPECT_EQ(json_number(json, "stall_torque_nm"), 1.5);
+  EXPECT_EQ(json_number(json, "steady_torque_nm"), 0.3);
+
+  const auto check = read_csv(report / "check_series.csv");
+  ASSERT_GT(check.size(), 10u);
+  const auto& head = check.front();
+  const std::size_t t = column(head, "t_s"), zmp_x = column(head, "zmp_x_m"), planned_x = column(head, "planned_zmp_x_m");
+  const std::size_t tau = column(head, "tau_r_knee_joint_nm"), planned_tau = column(head, "planned_tau_r_knee_joint_nm");
+  ASSERT_LT(std::max({zmp_x, planned_x, tau, planned_tau}), head.size());
+  ASSERT_EQ(column(head, "tau_r_shoulder_swing_joint_nm"), head.size()) << "leg joints only";
+  const std::size_t series_t = column(series.front(), "time_s"), series_tau = column(series.front(), "tau_r_knee_joint_nm");
+  ASSERT_LT(std::max(series_t, series_tau), series.front().size());
+  std::size_t walking = 0, aligned = 0, both_zmp = 0;
+  for (std::size_t r = 1; r < check.size(); ++r) {
+    const double t_s = std::stod(check[r][t]);
+    if (t_s < 0.0) {
+      EXPECT_TRUE(check[r][planned_tau].empty()) << "no plan before the walk, t = " << t_s;
+      continue;
+    }
+    ++walking;
+    if (!check[r][zmp_x].empty() && !check[r][planned_x].empty()) ++both_zmp;
+    // The filter's sample at the same time of the stride (its 1 kHz grid holds every trace instant).
+    for (std::size_t k = 1; k < series.size(); ++k) {
+      if (std::abs(std::stod(series[k][series_t]) - t_s) > 1e-6) continue;
+      EXPECT_NEAR(std::stod(check[r][planned_tau]), std::stod(series[k][series_tau]), 1e-3) << "t = " << t_s;
+      ++aligned;
+      break;
+    }
+  }
+  EXPECT_GT(walking, 0u) << "the trace reaches the walk";
+  EXPECT_GT(aligned, 0u);
+  EXPECT_GT(both_zmp, 0u) << "measured and planned ZMP side by side";
+
+  const auto frames = read_csv(report / "check_frames.csv");
+  ASSERT_GT(frames.size(), 2u);
+  std::size_t feet = 0;
+  for (std::size_t c = 0; c < frames.front().size(); ++c) {
+    const std::string& name = frames.front()[c];
+    const bool foot_z = name.size() > 4 && name.compare(name.size() - 4, 4, "_z_m") == 0 &&
+                        (name.find("_heel_") != std::string::npos || name.find("_toe_") != std::string::npos);
+    if (!foot_z) continue;
+    ++feet;
+    EXPECT_NEAR(std::stod(frames[1][c]), 0.0, 5e-3) << name << ": standing at the start, the sole is on the floor";
+  }
+  EXPECT_EQ(feet, 4u) << "two heels and two toes";
+}
 }  // namespace
 
 // Every subcommand, and gaitc itself, answers --help with its usage on stdout and exit 0.
@@ -140,10 +224,11 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   // line says they were skipped), report.json tied to the table by its CRC.
   const fs::path report = dir / "builtin.report";
   const bool plotted = plots_available();
-  expect_report_files(report, plotted);
+  expect_report_files(report, plotted, true);
   EXPECT_EQ(lines_with(run, "plots skipped").size(), plotted ? 0u : 1u) << run.err;
-  EXPECT_NE(run.out.find(plotted ? (report / "index.html").string() + " (report.json, series.csv, 5 plots)"
-                                 : report.string() + " (report.json, series.csv; plots skipped)"),
+  EXPECT_NE(run.out.find(plotted ? (report / "index.html").string() +
+                                       " (report.json, series.csv, check_series.csv, check_frames.csv, 7 plots, walk.gif)"
+                                 : report.string() + " (report.json, series.csv, check_series.csv, check_frames.csv; plots skipped)"),
             std::string::npos) << run.out;
   const std::string json = gait::read_text_file((report / "report.json").string());
   EXPECT_NE(json.find("\"passed\": true"), std::string::npos);
@@ -179,6 +264,8 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   }
   EXPECT_EQ(switches_us, (std::vector<std::uint32_t>{duration_us / 2, duration_us}));
 
+  expect_physics_check_report(run, report, json, series);
+
   // Determinism; --no-report writes the table alone.
   ASSERT_EQ(gaitc({"compile", "--motion", "builtin", "-q", "--no-report", "-o", (dir / "again.gtbl").string()}, dir)
                 .exit_code,
@@ -196,9 +283,7 @@ TEST(GaitcCli, ReportWithoutPlotsWhenPythonIsMissing) {
   GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
 #endif
   const fs::path dir = scratch_dir();
-  const fs::path report = dir / "custom";
-  fs::create_directory(report);
-  write_text(report / "joints.png", "the plot of an earlier run");
+  const fs::path report = report_of_an_earlier_run(dir, {"joints.png"});
   const fs::path no_python = dir / "no-python";
   const GaitcRun run = gaitc({"compile", "--motion", "builtin", "-q", "--report", report.string(), "-o",
                               (dir / "walk.gtbl").string()},
@@ -209,8 +294,32 @@ TEST(GaitcCli, ReportWithoutPlotsWhenPythonIsMissing) {
   EXPECT_EQ(skipped.front().rfind("gaitc: plots skipped: cannot run " + no_python.string(), 0), 0u) << skipped.front();
   EXPECT_NE(skipped.front().find("tools/install-deps"), std::string::npos) << skipped.front();
   EXPECT_NE(skipped.front().find("GAITC_PYTHON"), std::string::npos) << skipped.front();
-  expect_report_files(report, false);
+  expect_report_files(report, false, true);
   EXPECT_EQ(files_in(dir), (std::vector<std::string>{"custom", "walk.gtbl"})) << "no default report beside it";
+}
+
+// --no-check: the compile runs no physics check, its summary says so in the last line, report.json's
+// physics_check is null, and the check's files of an earlier compile in that report directory are
+// removed rather than left to describe another table. --check-strides with it is a command-line error.
+TEST(GaitcCli, NoCheckSkipsThePhysicsCheck) {
+#ifdef GAIT_SANITIZER_BUILD
+  GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
+#endif
+  const fs::path dir = scratch_dir();
+  const fs::path report = report_of_an_earlier_run(dir, {"check_series.csv", "walk.gif"});
+  const GaitcRun run = gaitc({"compile", "--motion", "builtin", "--no-check", "--report", report.string(), "-o",
+                              (dir / "walk.gtbl").string()},
+                             dir, {{"GAITC_PYTHON", (dir / "no-python").string()}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<std::string_view> out_lines = gait::split_lines(run.out);
+  ASSERT_FALSE(out_lines.empty());
+  EXPECT_EQ(out_lines.back(), "physics check: not run (--no-check)");
+  EXPECT_NE(run.out.find(report.string() + " (report.json, series.csv; plots skipped)"), std::string::npos) << run.out;
+  expect_report_files(report, false, false);
+  EXPECT_NE(gait::read_text_file((report / "report.json").string()).find("\"physics_check\": null"), std::string::npos);
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--no-check", "--check-strides", "3", "-o",
+                               (dir / "x.gtbl").string()}, dir),
+                        kExitUsage, "--check-strides: has no effect with --no-check");
 }
 
 // A walk the filter cannot make feasible (a friction coefficient of 0.01, which no step meets): exit 4
@@ -228,7 +337,7 @@ TEST(GaitcCli, InfeasibleWalkWritesItsReportAndNoTable) {
             std::string::npos)
       << run.err;
   EXPECT_EQ(files_in(dir), std::vector<std::string>{"slippery.report"});
-  expect_report_files(dir / "slippery.report", plots_available());
+  expect_report_files(dir / "slippery.report", plots_available(), false);
   const std::string json = gait::read_text_file((dir / "slippery.report" / "report.json").string());
   EXPECT_NE(json.find("\"passed\": false"), std::string::npos);
   EXPECT_NE(json.find("\"table_crc32\": null"), std::string::npos);

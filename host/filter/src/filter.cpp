@@ -284,7 +284,7 @@ std::string seriesCsv(const FilterResult& r) {
   return o.str();
 }
 
-std::string reportJson(const FilterResult& r, const FilterOptions& options) {
+std::string reportJson(const FilterResult& r, const FilterOptions& options, const std::function<void(JsonWriter&)>& more) {
   JsonWriter json(2, kReportDigits);
   json.begin_object();
   json.member("passed", r.passed);
@@ -329,6 +329,7 @@ std::string reportJson(const FilterResult& r, const FilterOptions& options) {
   }
   json.key("raw_retarget");
   gaitSummary(json, r.raw_check);
+  if (more) more(json);
   json.end_object();
   return json.str();
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "arguments.hpp"
+#include "check_report.hpp"
 #include "commands.hpp"
 #include "gait/common/angles.hpp"
 #include "gait/common/file_io.hpp"
@@ -167,14 +168,7 @@ int run_check(const std::vector<std::string>& args) {
     out.end_object();
     std::fputs(out.str().c_str(), stdout);
   } else {
-    if (result.fell)
-      std::printf("FALLS: %s at %.2f s into the walk, after %.0f of %d strides\n", result.fall_reason.c_str(),
-                  result.fall_time_s, result.strides_completed, options.strides);
-    else if (!result.slip_ok)
-      std::printf("SLIPS: a stance foot slid %.1f mm in one step (limit %.0f mm)\n", 1e3 * result.max_slip_m,
-                  1e3 * options.slip_limit_m);
-    else
-      std::printf("WALKS: %d strides\n", options.strides);
+    std::printf("%s\n", check_verdict_text(result, options).c_str());
     std::printf("travel %.1f mm forward, %.1f mm left, heading drift %.1f deg; %d foot landings, largest slip %.1f mm\n",
                 1e3 * result.forward_m, 1e3 * result.lateral_m, gait::deg_from_rad(result.heading_drift_rad), result.steps,
                 1e3 * result.max_slip_m);

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "arguments.hpp"
+#include "check_report.hpp"
 #include "commands.hpp"
 #include "console.hpp"
 #include "filter_report.hpp"
@@ -18,6 +19,7 @@
 #include "gait/common/file_io.hpp"
 #include "gait/filter/filter.hpp"
 #include "gait/motion/builtin_walk.hpp"
+#include "gait/physics/check.hpp"
 #include "gait/retarget/retarget.hpp"
 #include "gait/robot/robot.hpp"
 #include "gait/table/compile.hpp"
@@ -73,7 +75,10 @@ const char* const kHelp =
     "                         by .report, beside it: walk.gtbl -> walk.report/; DIR is created, its\n"
     "                         parent must exist). It holds report.json (deviation, torques, ZMP, friction,\n"
     "                         raw vs filtered), series.csv (the 1 kHz check), the plots joints.png,\n"
-    "                         torques.png, zmp.png, friction.png, torso.png and index.html. The plots\n"
+    "                         torques.png, zmp.png, friction.png, torso.png and index.html; with the\n"
+    "                         physics check also check_series.csv, check_frames.csv, zmp_check.png\n"
+    "                         (measured vs planned ZMP), torques_check.png (physics vs planned leg\n"
+    "                         torques) and walk.gif (the simulated walk from the side and the front). The plots\n"
     "                         come from tools/plot_filter_report.py run with the project's .venv Python\n"
     "                         (override: GAITC_PYTHON, GAITC_PLOT_SCRIPT); without matplotlib they are\n"
     "                         skipped with a note. An infeasible run writes its report too (no table):\n"
@@ -91,9 +96,15 @@ const char* const kHelp =
     "                         default: one key per spline knot, so the table is the spline\n"
     "  --tick-us US           control tick of the firmware, 2000..8000 (default 8000)\n"
     "  --name NAME            table name, at most 12 characters (default: from the motion)\n"
-    "  -q, --quiet            print no summary\n"
+    "  --no-check             skip the physics check of the written table\n"
+    "  --check-strides N      strides the physics check plays (default 5)\n"
+    "  -q, --quiet            print no summary (nor the check's verdict; with --no-report as well the\n"
+    "                         check has nothing to show and is skipped)\n"
     "\n"
-    "Prints the stride, the table layout and, per joint, the range played in degrees and servo units.\n";
+    "Prints the stride, the table layout and, per joint, the range played in degrees and servo units, then\n"
+    "the verdict of the open-loop physics check of the table, as gaitc check TABLE --strides N gives it: the\n"
+    "robot starts standing, moves to the first key and plays N strides in Bullet with the AX-12A servo\n"
+    "model. The verdict does not change the exit status.\n";
 
 const std::vector<OptionSpec> kOptions = {
     {"--motion", "", true},     {"--output", "-o", true},     {"--robot", "", true},
@@ -105,7 +116,44 @@ const std::vector<OptionSpec> kOptions = {
     {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
     {"--no-report", "", false}, {"--double-support-s", "", true},
     {"--bvh-unit-m", "", true}, {"--reference", "", true},
+    {"--no-check", "", false},  {"--check-strides", "", true},
 };
+
+// The physics check's default length: enough strides to see whether a gait settles into its rhythm, few
+// enough that the check (about 8x real time) adds seconds, not minutes, to a compile.
+constexpr int kDefaultCheckStrides = 5;
+constexpr long long kCheckStridesMax = 1000;
+
+// The physics check's options from the command line, or none with --no-check (then --check-strides, which
+// would be ignored, is an error).
+std::optional<gait::physics::CheckOptions> check_options(const Arguments& arguments) {
+  const std::optional<long long> strides = arguments.integer_in("--check-strides", 1, kCheckStridesMax);
+  if (arguments.flag("--no-check")) {
+    if (strides) throw OptionError("--check-strides", "has no effect with --no-check");
+    return std::nullopt;
+  }
+  gait::physics::CheckOptions options;
+  options.strides = static_cast<int>(strides.value_or(kDefaultCheckStrides));
+  return options;
+}
+
+// The check of the table just compiled, or none when it is off or nothing would show it.
+std::optional<CheckRun> run_check_of(const gait::robot::Robot& robot, const std::vector<std::uint8_t>& image,
+                                     const std::string& output_path,
+                                     const std::optional<gait::physics::CheckOptions>& options, bool shown) {
+  if (!options || !shown) return std::nullopt;
+  const gait::table::Table table(image, output_path);
+  return CheckRun{*options, gait::physics::run_open_loop_check(robot, table, *options)};
+}
+
+// The summary's last line: the check's verdict.
+void print_check_verdict(const std::optional<CheckRun>& check) {
+  if (check) {
+    std::printf("\nphysics check: %s\n", check_verdict_text(check->result, check->options).c_str());
+  } else {
+    std::printf("\nphysics check: not run (--no-check)\n");
+  }
+}
 
 // --reference: true for task, false for joint (the default).
 bool task_reference(const Arguments& arguments) {
@@ -202,7 +250,7 @@ void print_output_and_motion(const std::string& output_path, const MotionInput& 
 
 void print_filter_summary(const std::string& output_path, const MotionInput& motion,
                           const gait::filter::FilterResult& result, const gait::robot::ServoMap& servos,
-                          const std::optional<std::filesystem::path>& report_dir, bool plotted) {
+                          const std::optional<std::filesystem::path>& report_dir, bool plotted, bool checked) {
   const gait::table::Table table(result.table, output_path);
   const gait::filter::DenseCheck& c = result.check;
   const gait::filter::DenseCheck& raw = result.raw_check;
@@ -229,12 +277,17 @@ void print_filter_summary(const std::string& output_path, const MotionInput& mot
               gait::deg_from_rad(raw.min_torso_roll_rad), gait::deg_from_rad(raw.max_torso_roll_rad));
   std::printf("table    %u keys, tick %u us, looping, %zu bytes, name '%s', crc32 0x%08x\n", table.view().key_count,
               table.view().tick_us, result.table.size(), table.name().c_str(), table.crc32());
+  const std::string data_files = std::string("report.json, series.csv") +
+                                 (checked ? std::string(", ") + kCheckSeriesFile + ", " + kCheckFramesFile : "");
   if (!report_dir) {
     std::printf("report   none (--no-report)\n");
+  } else if (plotted && checked) {
+    std::printf("report   %s (%s, %d plots, walk.gif)\n", (*report_dir / "index.html").c_str(), data_files.c_str(),
+                kFilterPlotCount + kCheckPlotCount);
   } else if (plotted) {
-    std::printf("report   %s (report.json, series.csv, 5 plots)\n", (*report_dir / "index.html").c_str());
+    std::printf("report   %s (%s, %d plots)\n", (*report_dir / "index.html").c_str(), data_files.c_str(), kFilterPlotCount);
   } else {
-    std::printf("report   %s (report.json, series.csv; plots skipped)\n", report_dir->c_str());
+    std::printf("report   %s (%s; plots skipped)\n", report_dir->c_str(), data_files.c_str());
   }
   std::printf("\n%-24s %3s %8s %8s %9s %9s\n", "joint", "id", "min deg", "max deg", "rms dev", "torque");
   const std::vector<gait::table::PlayedRange> ranges = table.played_ranges();
@@ -364,6 +417,8 @@ int run_compile(const std::vector<std::string>& args) {
   const gait::table::TableOptions layout = table_options(arguments, motion_spec);
   const gait::retarget::RetargetOptions timing = retarget_options(arguments);
   const bool task_space = task_reference(arguments);
+  const std::optional<gait::physics::CheckOptions> checking = check_options(arguments);
+  const bool quiet = arguments.flag("--quiet");
 
   // Loaded once, here, and handed to every stage; the filter's limits are about this robot's soles.
   const std::string urdf_path = arguments.value("--robot").value_or(default_urdf_path());
@@ -391,9 +446,14 @@ int run_compile(const std::vector<std::string>& args) {
         });
     // The report comes before the table: a report that cannot be written fails the compile, and a failed
     // compile leaves no table. An infeasible run still writes its report, which shows what fails.
+    // The check plays the table about to be written; its verdict goes into the summary and the report.
+    const std::optional<CheckRun> check =
+        result.passed ? run_check_of(robot, result.table, output_path, checking, !quiet || report_dir.has_value())
+                      : std::nullopt;
     bool plotted = false;
     if (report_dir) {
-      plotted = write_filter_report(*report_dir, result, filtering, PlotTool::configured(), !arguments.flag("--quiet"));
+      plotted = write_filter_report(*report_dir, result, filtering, robot, check ? &*check : nullptr,
+                                    PlotTool::configured(), !quiet);
     } else {
       warn_of_stale_report(output_path, "--no-report");
     }
@@ -404,7 +464,10 @@ int run_compile(const std::vector<std::string>& args) {
       return kExitInfeasible;
     }
     gait::write_file_atomic(output_path, result.table.data(), result.table.size());
-    if (!arguments.flag("--quiet")) print_filter_summary(output_path, motion, result, robot.servos, report_dir, plotted);
+    if (!quiet) {
+      print_filter_summary(output_path, motion, result, robot.servos, report_dir, plotted, check.has_value());
+      print_check_verdict(check);
+    }
     return kExitOk;
   }
   warn_of_stale_report(output_path, "a --kinematic table has no filter report");
@@ -412,7 +475,10 @@ int run_compile(const std::vector<std::string>& args) {
   gait::write_file_atomic(output_path, compiled.image.data(), compiled.image.size());
 
   print_warnings(trajectory.warnings);
-  if (!arguments.flag("--quiet")) print_summary(output_path, motion, trajectory, robot.servos, compiled);
+  if (!quiet) {
+    print_summary(output_path, motion, trajectory, robot.servos, compiled);
+    print_check_verdict(run_check_of(robot, compiled.image, output_path, checking, true));
+  }
   return kExitOk;
 }
 

@@ -109,15 +109,28 @@ PlotTool PlotTool::configured() {
 }
 
 bool write_filter_report(const fs::path& dir, const gait::filter::FilterResult& result,
-                         const gait::filter::FilterOptions& options, const PlotTool& tool, bool verbose) {
+                         const gait::filter::FilterOptions& options, const gait::robot::Robot& robot,
+                         const CheckRun* check, const PlotTool& tool, bool verbose) {
   std::error_code error;
   fs::create_directory(dir, error);
   if (error) throw gait::InputError(dir.string(), "cannot create the report directory: " + error.message());
   if (!fs::is_directory(dir)) throw gait::InputError(dir.string(), "cannot create the report directory: it is a file");
-  gait::write_file_atomic((dir / "report.json").string(), gait::filter::reportJson(result, options));
+  gait::write_file_atomic((dir / "report.json").string(),
+                          gait::filter::reportJson(result, options, [&](gait::JsonWriter& json) {
+                            write_check_json(json, robot, check);
+                          }));
   gait::write_file_atomic((dir / "series.csv").string(), gait::filter::seriesCsv(result));
+  std::string kept = dir.string() + " has report.json and series.csv";
+  if (check != nullptr) {
+    gait::write_file_atomic((dir / kCheckSeriesFile).string(), check_series_csv(robot, result, *check));
+    gait::write_file_atomic((dir / kCheckFramesFile).string(), check_frames_csv(robot, *check));
+    kept = dir.string() + " has report.json, series.csv, " + kCheckSeriesFile + " and " + kCheckFramesFile;
+  } else {
+    // The check of an earlier compile would be read as this table's.
+    std::error_code ignored;
+    for (const char* name : kCheckReportFiles) fs::remove(dir / name, ignored);
+  }
 
-  const std::string kept = dir.string() + " has report.json and series.csv";
   if (!fs::is_regular_file(tool.script)) {
     remove_stale_plots(dir);
     std::fprintf(stderr, "gaitc: plots skipped: no plot script %s (set GAITC_PLOT_SCRIPT to tools/plot_filter_report.py); %s\n",

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "gait/common/json.hpp"
 #include "gait/filter/dense_check.hpp"
 #include "gait/filter/solve.hpp"
 #include "gait/filter/step_problem.hpp"
@@ -76,7 +77,9 @@ std::string seriesCsv(const FilterResult& result);
 
 /// report.json of a filter result (the README lists its fields), pretty-printed, deterministic. `filtered`
 /// is null for a run that failed in the optimiser; `table_crc32` is the written table's CRC, null when
-/// no table was written.
-std::string reportJson(const FilterResult& result, const FilterOptions& options);
+/// no table was written. `more` (optional) appends the caller's own members to the top-level object, after
+/// the filter's: gaitc adds the physics check of the written table (the filter knows no physics).
+std::string reportJson(const FilterResult& result, const FilterOptions& options,
+                       const std::function<void(JsonWriter&)>& more = {});
 
 }  // namespace gait::filter
