@@ -23,9 +23,10 @@ KEYFRAME_BYTE = table.GT_HEADER_BYTES + 6
 
 @pytest.fixture
 def gait_table(gaitc: Path, tmp_path: Path) -> Path:
-    """The built-in reference walk, compiled by gaitc exactly as tools/run demo does."""
+    """The built-in reference walk, compiled by gaitc as tools/run demo does (the same table; without the
+    physics check, which these header tests do not look at)."""
     out = tmp_path / "builtin.gtbl"
-    subprocess.run([str(gaitc), "compile", "--motion", "builtin", "-o", str(out)], check=True,
+    subprocess.run([str(gaitc), "compile", "--motion", "builtin", "--no-check", "-o", str(out)], check=True,
                    capture_output=True, text=True, timeout=GAITC_TIMEOUT_S)
     return out
 
