@@ -2,9 +2,12 @@
 // the AX-12A servo model, a standing start; a verdict and its figures.
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <sstream>
 #include <string>
+
+#include <fcntl.h>
 
 #include "arguments.hpp"
 #include "check_report.hpp"
@@ -16,6 +19,7 @@
 #include "gait/common/text.hpp"
 #include "gait/physics/check.hpp"
 #include "gait/physics/sweep.hpp"
+#include "gait/simbus/pty.hpp"
 #include "gait/robot/robot.hpp"
 #include "gait/table/table.hpp"
 
@@ -154,17 +158,10 @@ bool print_sweep(const gait::physics::SweepResult& sweep, bool json, const std::
   return worst < 0;
 }
 
-}  // namespace
-
-int run_check(const std::vector<std::string>& args) {
-  const Arguments arguments("check", args, kOptions);
-  if (arguments.help()) {
-    std::fputs(kHelp, stdout);
-    return kExitOk;
-  }
-  const std::string table_path = arguments.single_positional("TABLE");
+// The options `gaitc check` and `gaitc twin` share: the world, the servos, the start and the firmware's
+// balance.
+gait::physics::CheckOptions world_options(const Arguments& arguments) {
   gait::physics::CheckOptions options;
-  if (auto strides = arguments.integer_in("--strides", 1, 10000)) options.strides = static_cast<int>(*strides);
   if (auto friction = arguments.positive_number("--friction")) options.world.friction = *friction;
   if (auto slope = arguments.integer_in("--compliance-slope", 1, kSlopeMax)) options.compliance_slope = static_cast<int>(*slope);
   if (auto slopes = arguments.value("--slope")) {
@@ -181,8 +178,6 @@ int run_check(const std::vector<std::string>& args) {
     options.initial_roll_rad = gait::rad_from_deg(parse_number("--tilt-deg", parts[0]));
     options.initial_pitch_rad = gait::rad_from_deg(parse_number("--tilt-deg", parts[1]));
   }
-  options.torque_on = !arguments.flag("--torque-off");
-  options.firmware = arguments.flag("--firmware");
   if (auto gains = arguments.value("--balance-gains")) {
     const auto parts = split(*gains, ',');
     if (parts.size() != 4) throw OptionError("--balance-gains", "give four gains: hip roll, knee, ankle pitch, ankle roll");
@@ -192,6 +187,22 @@ int run_check(const std::vector<std::string>& args) {
     options.balance_gains = values;
   }
   if (auto seed = arguments.integer_in("--seed", 0, 1LL << 53)) options.seed = static_cast<std::uint64_t>(*seed);
+  return options;
+}
+
+}  // namespace
+
+int run_check(const std::vector<std::string>& args) {
+  const Arguments arguments("check", args, kOptions);
+  if (arguments.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  const std::string table_path = arguments.single_positional("TABLE");
+  gait::physics::CheckOptions options = world_options(arguments);
+  if (auto strides = arguments.integer_in("--strides", 1, 10000)) options.strides = static_cast<int>(*strides);
+  options.torque_on = !arguments.flag("--torque-off");
+  options.firmware = arguments.flag("--firmware");
   const bool json = arguments.flag("--json");
 
   const gait::table::Table table = gait::table::Table::read(table_path);
@@ -282,6 +293,72 @@ int run_check(const std::vector<std::string>& args) {
     }
   }
   return walked ? kExitOk : kExitFell;
+}
+
+}  // namespace gaitc
+
+namespace gaitc {
+namespace {
+
+const char* const kTwinHelp =
+    "usage: gaitc twin TABLE [--seconds N] [--friction MU] [--compliance-slope S] [--slope ID:S,...]\n"
+    "                  [--balance-gains H,K,A,R] [--seed S] [--robot URDF] [--servo-map CSV]\n"
+    "\n"
+    "The digital twin: the robot of `gaitc check --firmware` (Bullet, the AX-12A servos, the GS-12 gyro and\n"
+    "the firmware core on the POSIX board with TABLE in its flash), run in real time, with the firmware's\n"
+    "PC link on a pseudo-terminal. The first line on standard output is the terminal's path; open it at\n"
+    "any baud rate with the Python tools or a DynamixelSDK Protocol 1.0 client and drive the controller at\n"
+    "ID 200 (WALK, STOP, status, uploads: firmware/CONTROL_TABLE.md). The robot stands still for 0.5 s,\n"
+    "then boots, calibrates its gyro and moves to the first key; it walks only when told to, and falls\n"
+    "when the firmware gets it wrong. Runs until SIGINT or SIGTERM, or for N seconds, then prints what\n"
+    "happened: the firmware's states and whether the robot fell.\n"
+    "\n"
+    "  --seconds N             stop after N seconds of real (and simulated) time (default: until a signal)\n"
+    "  (the other options as for gaitc check)\n";
+
+const std::vector<OptionSpec> kTwinOptions = {
+    {"--seconds", "", true},  {"--friction", "", true}, {"--compliance-slope", "", true}, {"--slope", "", true},
+    {"--balance-gains", "", true}, {"--seed", "", true}, {"--robot", "", true}, {"--servo-map", "", true},
+    {"--tilt-deg", "", true},
+};
+
+volatile std::sig_atomic_t twin_stop = 0;
+extern "C" void on_twin_signal(int) { twin_stop = 1; }
+
+}  // namespace
+
+int run_twin(const std::vector<std::string>& args) {
+  const Arguments arguments("twin", args, kTwinOptions);
+  if (arguments.help()) {
+    std::fputs(kTwinHelp, stdout);
+    return kExitOk;
+  }
+  const std::string table_path = arguments.single_positional("TABLE");
+  gait::physics::CheckOptions options = world_options(arguments);
+  options.firmware = true;
+  gait::physics::TwinOptions twin;
+  if (auto seconds = arguments.positive_number("--seconds")) twin.seconds = *seconds;
+  const gait::table::Table table = gait::table::Table::read(table_path);
+  const gait::robot::Robot robot = gait::robot::load_robot(arguments.value("--robot").value_or(default_urdf_path()),
+                                                           arguments.value("--servo-map").value_or(default_servo_map_path()));
+  gait::simbus::PseudoTerminal terminal;
+  const int flags = ::fcntl(terminal.master_fd(), F_GETFL);
+  ::fcntl(terminal.master_fd(), F_SETFL, flags | O_NONBLOCK);
+  twin.pc_fd = terminal.master_fd();
+  std::printf("%s\n", terminal.slave_path().c_str());
+  std::fflush(stdout);
+  std::signal(SIGINT, on_twin_signal);
+  std::signal(SIGTERM, on_twin_signal);
+  twin.keep_running = [] { return twin_stop == 0; };
+
+  const gait::physics::CheckResult result = gait::physics::run_twin(robot, table, options, twin);
+  std::printf("twin: %.1f s simulated; firmware (gyro %s):", result.simulated_s, result.firmware_gyro.c_str());
+  for (const auto& state : result.firmware_states) std::printf(" %s@%.2fs", state.state.c_str(), state.t_s);
+  std::printf("\n");
+  if (result.fell) std::printf("twin: the robot fell: %s\n", result.fall_reason.c_str());
+  if (result.firmware_fell_back) std::printf("twin: the firmware fell back: %s\n", result.fallback_causes.c_str());
+  if (!result.fell && !result.firmware_fell_back) std::printf("twin: the robot stayed up\n");
+  return kExitOk;
 }
 
 }  // namespace gaitc

@@ -30,6 +30,7 @@ int run_export(const std::vector<std::string>& args);
 int run_motion(const std::vector<std::string>& args);
 int run_dynamics(const std::vector<std::string>& args);
 int run_check(const std::vector<std::string>& args);
+int run_twin(const std::vector<std::string>& args);
 int run_import_mtn(const std::vector<std::string>& args);
 
 /// Default robot files: the project's model, located at build time.

@@ -32,6 +32,8 @@ constexpr Command kCommands[] = {
      gaitc::run_import_mtn},
     {"check", "play a gait table on the simulated robot (Bullet, AX-12A servos) and say whether it walks",
      gaitc::run_check},
+    {"twin", "run the simulated robot with its firmware in real time, its PC link on a pseudo-terminal",
+     gaitc::run_twin},
 };
 
 void print_usage(std::FILE* out) {
@@ -69,7 +71,7 @@ int dispatch(const std::vector<std::string>& args) {
     if (args.front() == command.name) return command.run(std::vector<std::string>(args.begin() + 1, args.end()));
   }
   throw gaitc::UsageError("", "unknown command '" + args.front() +
-                                  "' (commands: compile, info, export, motion, dynamics, import-mtn, check)");
+                                  "' (commands: compile, info, export, motion, dynamics, import-mtn, check, twin)");
 }
 
 }  // namespace

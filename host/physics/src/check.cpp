@@ -1,6 +1,8 @@
 #include "gait/physics/check.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <array>
 #include <cmath>
 #include <deque>
@@ -15,6 +17,8 @@
 #include "gait/physics/gyro.hpp"
 #include "gait/physics/servos.hpp"
 #include "gait/simbus/bus.hpp"
+
+#include <unistd.h>
 
 extern "C" {
 #include "app.h"
@@ -441,100 +445,182 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
   return run.finish(period_s, walk_s);
 }
 
+namespace {
+
+// The firmware core, unmodified, on the POSIX board (virtual time unless the caller paces it), its
+// Dynamixel port on the run's bus and its gyro ports fed by the GS-12 model; the table in flash bank 0,
+// as the CM-530 image carries it. The POSIX board is one per process: so is this.
+class FirmwareOnBoard {
+ public:
+  FirmwareOnBoard(Run& run, const table::Table& table, const CheckOptions& options)
+      : run_(run), app_(std::make_unique<app_t>()), noise_(options.seed) {
+    link_.bus = &run.bus();
+    board_posix_reset();
+    board_posix_set_dxl_hooks(BusLink::tx, BusLink::rx, &link_);
+    if (!board_posix_set_table(table.image().data(), table.image().size()))
+      throw InputError(table.source(), "does not fit the firmware's flash bank");
+    board_init();
+    const app_config_t config{false, GYRO_SAMPLES_DEFAULT, true, bioloid_robot};
+    app_init(app_.get(), &config);
+    if (!board_tick_start(app_->tick_us)) throw InputError(table.source(), "has a control tick the board cannot run");
+    if (options.balance_gains) {
+      // The balance gains (hip roll, knee, ankle pitch, ankle roll), set as a front end sets them over
+      // the PC link.
+      app_command_t gains{};
+      gains.kind = APP_COMMAND_SET_GAINS;
+      gains.first = 0;
+      gains.count = BALANCE_GROUPS;
+      for (unsigned g = 0; g < BALANCE_GROUPS; ++g) gains.gain[g] = (*options.balance_gains)[g];
+      if (!app_command(app_.get(), &gains)) throw std::invalid_argument("balance gains refused by the firmware");
+    }
+    record_state();
+  }
+  ~FirmwareOnBoard() { board_posix_reset(); }
+  FirmwareOnBoard(const FirmwareOnBoard&) = delete;
+  FirmwareOnBoard& operator=(const FirmwareOnBoard&) = delete;
+
+  app_t& app() { return *app_; }
+  double tick_s() const { return app_->tick_us / kMicrosecondsPerSecond; }
+
+  // One control tick at the run's present time: the gyro as the ADC samples it, then the app's tick.
+  // False if the board ended the run.
+  bool tick() {
+    const Eigen::Vector3d rate = run_.world().base_angular_velocity_local();
+    board_posix_set_adc(BOARD_ADC_GYRO_X, gyro_.adc_sample(deg_from_rad(rate.x()), standard_normal_(noise_)), true);
+    board_posix_set_adc(BOARD_ADC_GYRO_Y, gyro_.adc_sample(deg_from_rad(rate.y()), standard_normal_(noise_)), true);
+    if (board_tick_wait() == 0) return false;
+    app_tick(app_.get(), 1);
+    record_state();
+    CheckResult& result = run_.result();
+    if (!fallback_s_ && (app_->state == APP_STATE_FALLBACK || app_->state == APP_STATE_SAFE)) {
+      fallback_s_ = run_.time_s();
+      result.firmware_fell_back = true;
+      result.fallback_causes = fallback_causes_text(app_->fault_log.causes);
+      result.fallback_time_s = run_.time_s();
+      result.fallback_tilt_rad = tilt_of(run_.world().base_placement());
+      run_.end_walk();
+    }
+    return true;
+  }
+  const std::optional<double>& fallback_s() const { return fallback_s_; }
+
+  // The end of the run: the firmware's last state, its gyro calibration, whether torque is off.
+  void finish() {
+    CheckResult& result = run_.result();
+    result.firmware_torque_off = true;
+    for (std::uint8_t id : run_.ids()) result.firmware_torque_off = result.firmware_torque_off && !run_.bus().servo(id)->torque_enabled();
+    result.firmware_final_state = app_state_name(app_->state);
+    result.firmware_gyro = std::string(gyro_status_name(app_->gyro.status)) + " (sd " + std::to_string(app_->gyro.sd[0]) +
+                           ", " + std::to_string(app_->gyro.sd[1]) + " ADC units)";
+  }
+
+ private:
+  void record_state() {
+    CheckResult& result = run_.result();
+    const char* name = app_state_name(app_->state);
+    if (result.firmware_states.empty() || result.firmware_states.back().state != name)
+      result.firmware_states.push_back({run_.time_s(), name});
+  }
+
+  Run& run_;
+  BusLink link_;
+  std::unique_ptr<app_t> app_;
+  const Gs12 gyro_;
+  std::mt19937_64 noise_;
+  std::normal_distribution<double> standard_normal_{0.0, 1.0};
+  std::optional<double> fallback_s_;
+};
+
+// The PC link of the twin on a file descriptor (the master side of a pseudo-terminal).
+struct FdLink {
+  int fd = -1;
+  static void tx(void* ctx, const std::uint8_t* bytes, std::size_t length) {
+    const int fd = static_cast<FdLink*>(ctx)->fd;
+    while (length > 0) {
+      const ssize_t n = ::write(fd, bytes, length);
+      if (n <= 0) return;  // the client went away: what it misses is lost, as on a serial line
+      bytes += n;
+      length -= static_cast<std::size_t>(n);
+    }
+  }
+  static std::size_t rx(void* ctx, std::uint8_t* out, std::size_t capacity) {
+    const ssize_t n = ::read(static_cast<FdLink*>(ctx)->fd, out, capacity);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  }
+};
+
+}  // namespace
+
 CheckResult run_firmware_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options) {
   Run run(robot, table, options);
-  const gt_table_t& view = table.view();
-  const double period_s = view.duration_us / kMicrosecondsPerSecond;
+  const double period_s = table.view().duration_us / kMicrosecondsPerSecond;
   const double walk_s = options.strides * period_s;
-
-  // The firmware core, unmodified, on the POSIX board in virtual time, its Dynamixel port on the bus and
-  // its gyro ports fed by the GS-12 model; the table in flash bank 0, as the CM-530 image carries it.
   // Standing still first, as a user holds a real robot until the servos have taken its weight.
   while (run.time_s() + 1e-9 < options.settle_s) run.step();
-
-  BusLink link;
-  link.bus = &run.bus();
-  board_posix_reset();
-  board_posix_set_dxl_hooks(BusLink::tx, BusLink::rx, &link);
-  if (!board_posix_set_table(table.image().data(), table.image().size()))
-    throw InputError(table.source(), "does not fit the firmware's flash bank");
-  board_init();
-  const app_config_t config{false, GYRO_SAMPLES_DEFAULT, true, bioloid_robot};
-  auto app = std::make_unique<app_t>();
-  app_init(app.get(), &config);
-  if (!board_tick_start(app->tick_us)) throw InputError(table.source(), "has a control tick the board cannot run");
-  if (options.balance_gains) {
-    // The balance gains (hip roll, knee, ankle pitch, ankle roll), set as a front end sets them over the
-    // PC link.
-    app_command_t gains{};
-    gains.kind = APP_COMMAND_SET_GAINS;
-    gains.first = 0;
-    gains.count = BALANCE_GROUPS;
-    for (unsigned g = 0; g < BALANCE_GROUPS; ++g) gains.gain[g] = (*options.balance_gains)[g];
-    if (!app_command(app.get(), &gains)) throw std::invalid_argument("balance gains refused by the firmware");
-  }
-  const double tick_s = app->tick_us / kMicrosecondsPerSecond;
-  const Gs12 gyro;
-  std::mt19937_64 noise(options.seed);
-  std::normal_distribution<double> standard_normal(0.0, 1.0);
-
+  FirmwareOnBoard firmware(run, table, options);
+  app_t& app = firmware.app();
   CheckResult& result = run.result();
-  auto record_state = [&](app_state_t state) {
-    if (result.firmware_states.empty() || result.firmware_states.back().state != app_state_name(state))
-      result.firmware_states.push_back({run.time_s(), app_state_name(state)});
-  };
-  record_state(app->state);
   bool walk_requested = false, stop_requested = false;
-  std::optional<double> fallback_s, done_s;
+  std::optional<double> done_s;
   double next_tick_s = run.time_s();
   for (;;) {
     const double now_s = run.time_s();
     if (now_s + 1e-9 >= next_tick_s) {
-      next_tick_s += tick_s;
-      // The gyro as the ADC samples it at this tick.
-      const Eigen::Vector3d rate = run.world().base_angular_velocity_local();
-      board_posix_set_adc(BOARD_ADC_GYRO_X, gyro.adc_sample(deg_from_rad(rate.x()), standard_normal(noise)), true);
-      board_posix_set_adc(BOARD_ADC_GYRO_Y, gyro.adc_sample(deg_from_rad(rate.y()), standard_normal(noise)), true);
-      if (board_tick_wait() == 0) break;
-      app_tick(app.get(), 1);
-      record_state(app->state);
+      next_tick_s += firmware.tick_s();
+      if (!firmware.tick()) break;
       // The operator: WALK once READY stands at the first key, STOP after N strides.
-      if (!walk_requested && app->state == APP_STATE_READY && app->posed) {
-        app_request_walk(app.get());
+      if (!walk_requested && app.state == APP_STATE_READY && app.posed) {
+        app_request_walk(&app);
         walk_requested = true;
       }
-      if (!run.walking() && !stop_requested && app->state == APP_STATE_WALK) run.start_walk();
+      if (!run.walking() && !stop_requested && !firmware.fallback_s() && app.state == APP_STATE_WALK) run.start_walk();
       if (run.walking() && !stop_requested && run.walk_time_s() + 1e-9 >= walk_s) {
-        app_request_stop(app.get());
+        app_request_stop(&app);
         stop_requested = true;
       }
-      if (stop_requested && run.walking() && app->state == APP_STATE_READY) {
+      if (stop_requested && run.walking() && app.state == APP_STATE_READY) {
         run.end_walk();
         done_s = now_s;
       }
-      if (!fallback_s && (app->state == APP_STATE_FALLBACK || app->state == APP_STATE_SAFE)) {
-        fallback_s = now_s;
-        result.firmware_fell_back = true;
-        result.fallback_causes = fallback_causes_text(app->fault_log.causes);
-        result.fallback_time_s = now_s;
-        result.fallback_tilt_rad = tilt_of(run.world().base_placement());
-        run.end_walk();
-      }
     }
     if (done_s && now_s >= *done_s + options.hold_after_s) break;
-    if (fallback_s && now_s >= *fallback_s + kAfterFallbackS) break;
+    if (firmware.fallback_s() && now_s >= *firmware.fallback_s() + kAfterFallbackS) break;
     if (!walk_requested && now_s >= kFirmwareStartLimitS) break;
-    if (!fallback_s && run.fell() && now_s >= result.fall_time_s + kAfterFallbackS) break;
+    if (!firmware.fallback_s() && run.fell() && now_s >= result.fall_time_s + kAfterFallbackS) break;
     run.step();
   }
-  result.firmware_torque_off = true;
-  for (std::uint8_t id : run.ids()) result.firmware_torque_off = result.firmware_torque_off && !run.bus().servo(id)->torque_enabled();
-  result.firmware_final_state = app_state_name(app->state);
-  result.firmware_gyro = std::string(gyro_status_name(app->gyro.status)) + " (sd " +
-                          std::to_string(app->gyro.sd[0]) + ", " + std::to_string(app->gyro.sd[1]) + " ADC units)";
-  board_posix_reset();
+  firmware.finish();
   result.firmware_never_walked = !walk_requested;
   return run.finish(period_s, walk_s);
+}
+
+CheckResult run_twin(const robot::Robot& robot, const table::Table& table, const CheckOptions& options,
+                     const TwinOptions& twin) {
+  Run run(robot, table, options);
+  while (run.time_s() + 1e-9 < options.settle_s) run.step();
+  FirmwareOnBoard firmware(run, table, options);
+  FdLink pc{twin.pc_fd};
+  board_posix_set_pc_hooks(FdLink::tx, FdLink::rx, &pc);
+  app_t& app = firmware.app();
+  // Wall-clock pacing: the simulated time after the settle runs with the wall clock.
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double sim_start_s = run.time_s();
+  double next_tick_s = sim_start_s;
+  while (!(twin.keep_running && !twin.keep_running()) &&
+         !(twin.seconds > 0.0 && run.time_s() - sim_start_s >= twin.seconds)) {
+    const double now_s = run.time_s();
+    if (now_s + 1e-9 >= next_tick_s) {
+      next_tick_s += firmware.tick_s();
+      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(now_s - sim_start_s));
+      if (!firmware.tick()) break;
+      // Walking, as the firmware says: the figures count from the first WALK.
+      if (!run.walking() && app.state == APP_STATE_WALK && !firmware.fallback_s()) run.start_walk();
+      if (run.walking() && app.state != APP_STATE_WALK && app.state != APP_STATE_STOPPING) run.end_walk();
+    }
+    run.step();
+  }
+  firmware.finish();
+  return run.finish(table.view().duration_us / kMicrosecondsPerSecond, run.walk_time_s());
 }
 
 CheckResult run_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options) {

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -135,6 +136,20 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
 /// for 2 s to show how it ends. The servos hold the zero pose, powered, from the start (a user holds a
 /// real robot up until its controller moves it), and the robot stands still for settle_s before boot.
 CheckResult run_firmware_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options);
+
+/// The digital twin: the same robot, servos, gyro and firmware as run_firmware_check, in real time (the
+/// simulation paced to the wall clock), the firmware's PC link on a file descriptor (the master side of a
+/// pseudo-terminal: the Python tools and an unmodified DynamixelSDK client drive it at ID 200), and no
+/// operator of its own: WALK and STOP come over the link. Runs until `seconds` of it have passed (0:
+/// no limit) or keep_running() says no. The result covers the whole run; the walk's figures count from
+/// the first WALK.
+struct TwinOptions {
+  int pc_fd = -1;
+  double seconds = 0.0;
+  std::function<bool()> keep_running;
+};
+CheckResult run_twin(const robot::Robot& robot, const table::Table& table, const CheckOptions& options,
+                     const TwinOptions& twin);
 
 /// run_firmware_check if options.firmware, else run_open_loop_check.
 CheckResult run_check(const robot::Robot& robot, const table::Table& table, const CheckOptions& options);
