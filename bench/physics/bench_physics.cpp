@@ -4,7 +4,7 @@
 //  1. standing: a table holding the zero pose, 10 s simulated (no settle, READY or hold);
 //  2. the stock forward walk: pages 5,6 of the stock RoboPlus file imported as `gaitc import-mtn` does,
 //     20 strides with the file's compliance, as README's `gaitc check` example runs it.
-// Usage: bench_physics [runs] (default 5). Goal (issue 13): >= 50x real time open loop.
+// Usage: bench_physics [runs] [solver_iterations] (default 5 runs, WorldParameters' iterations). Goal (issue 13): >= 50x real time open loop.
 #include <time.h>
 
 #include <algorithm>
@@ -80,6 +80,8 @@ struct Case {
 
 int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : kDefaultRuns;
+  gait::physics::WorldParameters world;
+  if (argc > 2) world.solver_iterations = std::max(1, std::atoi(argv[2]));
   const gait::robot::Robot robot = gait::robot::load_robot(GAIT_BIOLOID_URDF, GAIT_BIOLOID_SERVO_MAP);
   const gait::table::Table stand = standing_table(robot);
   const gait::table::Table walk = stock_walk_table(robot);
@@ -87,12 +89,14 @@ int main(int argc, char** argv) {
   std::vector<Case> cases;
   {
     gait::physics::CheckOptions options;
+    options.world = world;
     options.settle_s = options.ready_pause_s = options.hold_after_s = 0.0;
     options.strides = kStandStrides;
     cases.push_back({"standing, 10 s", &stand, options});
   }
   {
     gait::physics::CheckOptions options;  // README: --strides 20 --slope 1:128,2:128,15:64,16:64,17:64,18:64
+    options.world = world;
     options.strides = kWalkStrides;
     options.compliance_slope_by_id = {{1, 128}, {2, 128}, {15, 64}, {16, 64}, {17, 64}, {18, 64}};
     cases.push_back({"stock walk, 20 strides", &walk, options});

@@ -37,6 +37,23 @@ TEST(PhysicsWorld, BulletLinksSitWhereTheDescriptionsKinematicsPutThem) {
   }
 }
 
+// The drives' velocity response to a unit joint impulse, which the world computes from the description's
+// mass matrix for all joints at once, is Bullet's own articulated-body response, for random joint angles
+// and torso orientations: the drives are solved on Bullet's dynamics, only by a shorter route.
+TEST(PhysicsWorld, DriveResponseIsBulletsOwn) {
+  const auto& robot = physics_test::bioloid();
+  World world(robot, WorldParameters{});
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> angle(-0.6, 0.6);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::VectorXd q(world.joint_count());
+    for (int j = 0; j < q.size(); ++j) q[j] = angle(random);
+    world.place_standing(q);
+    world.tilt(angle(random), angle(random));
+    EXPECT_LT(world.drive_response_error(), 1e-12) << "trial " << trial;
+  }
+}
+
 // The world weighs what the URDF says, and placing the zero pose puts both soles flat on the floor.
 TEST(PhysicsWorld, ZeroPoseStandsFlatOnTheFloor) {
   const auto& robot = physics_test::bioloid();

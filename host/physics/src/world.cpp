@@ -8,6 +8,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -16,6 +17,7 @@
 #include <stdexcept>
 
 #include "gait/dynamics/center_of_mass.hpp"
+#include "gait/dynamics/crba.hpp"
 #include "gait/dynamics/kinematics.hpp"
 
 static_assert(sizeof(btScalar) == sizeof(double), "the physics check needs Bullet in double precision");
@@ -96,9 +98,18 @@ class StopConstraint final : public btMultiBodyJointLimitConstraint {
 // The joint drive, solved with the contacts: one row on the joint's velocity whose impulse is
 // damping × step × (target − velocity at the end of the step) — a soft constraint with compliance
 // 1 / (damping × step), so the servo's torque–speed line is integrated implicitly.
+//
+// The row's velocity response to a unit impulse (M⁻¹ Jᵀ, J the joint's unit row) is the joint's column
+// of the inverse mass matrix, which World::step computes for all joints at once before the solve
+// (DriveResponse); Bullet's own route (fillMultiBodyConstraint) runs an articulated-body pass per row,
+// the largest single cost of a step. The row is filled here as fillMultiBodyConstraint fills a
+// one-body row without a position error.
 class DriveConstraint final : public btMultiBodyJointMotor {
  public:
-  DriveConstraint(btMultiBody* body, int link) : btMultiBodyJointMotor(body, link, 0, 0.0, 0.0) { finalizeMultiDof(); }
+  DriveConstraint(btMultiBody* body, int link, const Eigen::MatrixXd& response)
+      : btMultiBodyJointMotor(body, link, 0, 0.0, 0.0), response_(response) {
+    finalizeMultiDof();
+  }
 
   JointDrive drive;
 
@@ -108,23 +119,81 @@ class DriveConstraint final : public btMultiBodyJointMotor {
   void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
                             const btContactSolverInfo& info) override {
     if (!drive.engaged || drive.damping_nm_s_per_rad <= 0.0) return;
-    if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
-    if (m_numDofsFinalized != m_jacSizeBoth) return;
+    const int dofs = m_bodyA->getNumDofs() + 6;
+    const int dof = 6 + m_bodyA->getLink(m_linkA).m_dofOffset;
+    const double* column = response_.col(m_linkA).data();
+    const double response = column[dof];  // J M^-1 J^T
+    if (response <= 0.0) return;  // a joint the solver cannot move (never on a tree)
+
     btMultiBodySolverConstraint& row = rows.expandNonInitializing();
+    row.m_multiBodyA = m_bodyA;
+    row.m_multiBodyB = nullptr;
+    row.m_linkA = m_linkA;
+    row.m_linkB = -1;
+    row.m_solverBodyIdA = row.m_solverBodyIdB = data.m_fixedBodyId;
+    row.m_deltaVelAindex = m_bodyA->getCompanionId();
+    if (row.m_deltaVelAindex < 0) {
+      row.m_deltaVelAindex = data.m_deltaVelocities.size();
+      m_bodyA->setCompanionId(row.m_deltaVelAindex);
+      data.m_deltaVelocities.resize(data.m_deltaVelocities.size() + dofs);
+    }
+    row.m_jacAindex = data.m_jacobians.size();
+    data.m_jacobians.resize(data.m_jacobians.size() + dofs);
+    data.m_deltaVelocitiesUnitImpulse.resize(data.m_deltaVelocitiesUnitImpulse.size() + dofs);
+    for (int i = 0; i < dofs; ++i) {
+      data.m_jacobians[row.m_jacAindex + i] = i == dof ? 1.0 : 0.0;
+      data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex + i] = column[i];
+    }
     const btVector3 zero(0, 0, 0);
-    const double step_s = info.m_timeStep;
-    const double velocity = fillMultiBodyConstraint(row, data, jacobianA(0), jacobianB(0), zero, zero, zero, zero, 0.0,
-                                                    info, drive.min_torque_nm * step_s, drive.max_torque_nm * step_s,
-                                                    false, 1.0, false, drive.target_velocity_rad_s);
+    row.m_relpos1CrossNormal = row.m_contactNormal1 = row.m_angularComponentA = zero;
+    row.m_relpos2CrossNormal = row.m_contactNormal2 = row.m_angularComponentB = zero;
+    row.m_friction = 0.0;
+    row.m_appliedImpulse = 0.0;
+    row.m_appliedPushImpulse = 0.0;
+    row.m_rhsPenetration = 0.0;
     row.m_orgConstraint = this;
     row.m_orgDofIndex = 0;
-    if (row.m_jacDiagABInv <= 0.0) return;  // a joint the solver cannot move (never on a tree)
-    const double response = 1.0 / row.m_jacDiagABInv;  // J M^-1 J^T
+
+    const double step_s = info.m_timeStep;
+    const double velocity = m_bodyA->getVelocityVector()[dof];
     const double compliance = 1.0 / (drive.damping_nm_s_per_rad * step_s);
     const double inverse = 1.0 / (response + compliance);
     row.m_jacDiagABInv = inverse;
     row.m_rhs = (drive.target_velocity_rad_s - velocity) * inverse;
     row.m_cfm = compliance * inverse;
+    row.m_lowerLimit = drive.min_torque_nm * step_s;
+    row.m_upperLimit = drive.max_torque_nm * step_s;
+  }
+
+ private:
+  const Eigen::MatrixXd& response_;
+};
+
+// The velocity response of the multibody to a unit impulse on each joint, in Bullet's velocity
+// coordinates (base angular velocity in the world, base centre-of-mass velocity in the world, joint
+// rates): the joints' columns of Bullet's inverse mass matrix. Computed from the description's mass
+// matrix (dynamics::crba, in the base frame at the base origin), which is Bullet's in other
+// coordinates: with v_bullet = T v_ours, M_bullet⁻¹ e_j = T M_ours⁻¹ e_j for a joint's unit vector e_j.
+struct DriveResponse {
+  Eigen::LLT<Eigen::MatrixXd> factor;
+  Eigen::MatrixXd ours;     // M_ours⁻¹ columns of the joints
+  Eigen::MatrixXd bullet;   // the same in Bullet's coordinates, one column per joint
+
+  explicit DriveResponse(int nv) : factor(nv), ours(nv, nv - 6), bullet(nv, nv - 6) {}
+
+  void update(const dynamics::Model& model, dynamics::Data& data, const Eigen::VectorXd& q,
+              const Eigen::Matrix3d& base_rotation, const Eigen::Vector3d& base_com) {
+    factor.compute(dynamics::crba(model, data, q));
+    ours.setZero();
+    ours.bottomRows(ours.cols()).setIdentity();
+    factor.solveInPlace(ours);
+    for (Eigen::Index j = 0; j < ours.cols(); ++j) {
+      const Eigen::Vector3d linear = ours.col(j).head<3>();
+      const Eigen::Vector3d angular = ours.col(j).segment<3>(3);
+      bullet.col(j).head<3>() = base_rotation * angular;
+      bullet.col(j).segment<3>(3) = base_rotation * (linear + angular.cross(base_com));
+      bullet.col(j).tail(ours.cols()) = ours.col(j).tail(ours.cols());
+    }
   }
 };
 
@@ -153,8 +222,10 @@ struct World::Bullet {
   // Scratch for the description's kinematics.
   dynamics::Data data;
   Eigen::VectorXd q;
+  DriveResponse response;
 
-  explicit Bullet(const dynamics::Model& model) : data(model), q(dynamics::neutralConfiguration(model)) {}
+  explicit Bullet(const dynamics::Model& model)
+      : data(model), q(dynamics::neutralConfiguration(model)), response(model.nv) {}
 
   ~Bullet() {
     for (auto& drive : drives) world.removeMultiBodyConstraint(drive.get());
@@ -191,6 +262,10 @@ World::World(const robot::Robot& robot, const WorldParameters& parameters)
 
   // The multibody: body 0 floats, bodies 1..n are revolute links.
   const int links = model.joint_count();
+  // Bullet's link i - 1 is body i, its one velocity coordinate the description's 6 + (i - 1).
+  for (int i = 1; i <= links; ++i)
+    if (model.bodies[static_cast<std::size_t>(i)].idx_v != 5 + i || model.bodies[static_cast<std::size_t>(i)].parent >= i)
+      throw std::invalid_argument("World: the description's bodies are not in tree order with one coordinate each");
   b.principal.reserve(model.bodies.size());
   for (const auto& body : model.bodies) {
     b.principal.push_back(principal_frame(body.inertia));
@@ -256,7 +331,7 @@ World::World(const robot::Robot& robot, const WorldParameters& parameters)
     const auto& body = model.bodies[static_cast<std::size_t>(i)];
     b.limits.push_back(std::make_unique<StopConstraint>(&mb, i - 1, body.lower_rad, body.upper_rad));
     b.world.addMultiBodyConstraint(b.limits.back().get());
-    b.drives.push_back(std::make_unique<DriveConstraint>(&mb, i - 1));
+    b.drives.push_back(std::make_unique<DriveConstraint>(&mb, i - 1, b.response.bullet));
     b.world.addMultiBodyConstraint(b.drives.back().get());
   }
   place_standing(Eigen::VectorXd::Zero(links));
@@ -334,10 +409,61 @@ void World::set_drive(int joint, const JointDrive& drive) {
 
 void World::push_base(const Eigen::Vector3d& force_n) { bullet_->body->addBaseForce(bt(force_n)); }
 
+namespace {
+// The description's configuration vector for the world's state: base position, quaternion (x y z w), joints.
+void configuration(const btMultiBody& mb, const dynamics::SE3& base, Eigen::VectorXd& q) {
+  q.head<3>() = base.translation;
+  const Eigen::Quaterniond orientation(base.rotation);
+  q[3] = orientation.x();
+  q[4] = orientation.y();
+  q[5] = orientation.z();
+  q[6] = orientation.w();
+  for (int j = 0; j < mb.getNumLinks(); ++j) q[7 + j] = mb.getJointPos(j);
+}
+}  // namespace
+
+void World::update_drive_response() const {
+  Bullet& b = *bullet_;
+  const dynamics::SE3 base = base_placement();
+  configuration(*b.body, base, b.q);
+  b.response.update(robot_.biped.model, b.data, b.q, base.rotation, robot_.biped.model.bodies[0].inertia.com_m);
+}
+
+double World::drive_response_error() const {
+  update_drive_response();
+  const Bullet& b = *bullet_;
+  const int dofs = b.body->getNumDofs() + 6;
+  btAlignedObjectArray<btScalar> unit, delta, scratch_r;
+  btAlignedObjectArray<btVector3> scratch_v;
+  btAlignedObjectArray<btMatrix3x3> scratch_m;
+  // Bullet's response reads the articulated inertias of its last dynamics pass: one for this state,
+  // with a zero step so that no velocity changes.
+  b.body->computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, scratch_r, scratch_v, scratch_m, false, false, false);
+  unit.resize(dofs, 0.0);
+  delta.resize(dofs, 0.0);
+  double worst = 0.0;
+  for (int j = 0; j < b.body->getNumLinks(); ++j) {
+    const int dof = 6 + b.body->getLink(j).m_dofOffset;
+    unit[dof] = 1.0;
+    b.body->calcAccelerationDeltasMultiDof(&unit[0], &delta[0], scratch_r, scratch_v);
+    unit[dof] = 0.0;
+    double scale = 0.0, error = 0.0;
+    for (int i = 0; i < dofs; ++i) {
+      scale = std::max(scale, std::abs(delta[i]));
+      error = std::max(error, std::abs(delta[i] - b.response.bullet(i, j)));
+    }
+    worst = std::max(worst, error / scale);
+  }
+  return worst;
+}
+
 void World::step() {
+  Bullet& b = *bullet_;
+  // The drives' responses for this step's configuration (positions move only after the solve).
+  update_drive_response();
   const double dt = step_s();
   // One step of exactly dt: no sub-stepping, no interpolation.
-  bullet_->world.stepSimulation(dt, 0, dt);
+  b.world.stepSimulation(dt, 0, dt);
   time_us_ += parameters_.step_us;
   collect_contacts();
 }
@@ -390,18 +516,6 @@ Eigen::Vector3d World::base_angular_velocity_local() const {
 
 Eigen::Vector3d World::base_linear_velocity() const { return eigen(bullet_->body->getBaseVel()); }
 
-namespace {
-// The description's configuration vector for the world's state: base position, quaternion (x y z w), joints.
-void configuration(const btMultiBody& mb, const dynamics::SE3& base, Eigen::VectorXd& q) {
-  q.head<3>() = base.translation;
-  const Eigen::Quaterniond orientation(base.rotation);
-  q[3] = orientation.x();
-  q[4] = orientation.y();
-  q[5] = orientation.z();
-  q[6] = orientation.w();
-  for (int j = 0; j < mb.getNumLinks(); ++j) q[7 + j] = mb.getJointPos(j);
-}
-}  // namespace
 
 dynamics::SE3 World::frame_placement(int frame) const {
   Bullet& b = *bullet_;

@@ -88,12 +88,18 @@ class World {
   /// A body's placement as Bullet has it (its link transform), for checking the multibody against the
   /// description's own kinematics (frame_placement).
   dynamics::SE3 bullet_body_placement(int body) const;
+  /// How far the drives' velocity responses to a unit joint impulse, as step() computes them from the
+  /// description's mass matrix, are from Bullet's own (btMultiBody::calcAccelerationDeltasMultiDof) in
+  /// the current state: the largest difference relative to the largest entry, over every joint. For
+  /// checking that the two routes solve the same dynamics.
+  double drive_response_error() const;
   /// Floor contacts of the last step.
   const std::vector<GroundContact>& ground_contacts() const { return contacts_; }
   double total_mass_kg() const { return total_mass_kg_; }
 
  private:
   struct Bullet;
+  void update_drive_response() const;
   void collect_contacts();
 
   const robot::Robot& robot_;
