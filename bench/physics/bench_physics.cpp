@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
 
   std::printf("open-loop physics check, %d runs each, median (min-max); step %u us, %d solver iterations\n\n", runs,
               cases[0].options.world.step_us, cases[0].options.world.solver_iterations);
-  std::printf("| run | simulated | wall | CPU | x real time (wall) | x real time (CPU) | goal | verdict |\n");
+  std::printf("| run | simulated | wall | CPU | x real time (wall) | x real time (CPU) | goal | verdict (forward, lateral, heading) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     std::vector<double> wall, cpu;
@@ -117,10 +117,11 @@ int main(int argc, char** argv) {
       cpu.push_back(thread_cpu_s() - c0);
     }
     const double sim = result.simulated_s;
-    std::printf("| %s | %.2f s | %.3f s (%.3f-%.3f) | %.3f s | %.1fx | %.1fx | %.0fx | %s, %.0f strides, %.3f m |\n",
+    std::printf("| %s | %.2f s | %.3f s (%.3f-%.3f) | %.3f s | %.1fx | %.1fx | %.0fx | %s, %.0f strides, %.4f m, %.4f m, %.2f deg |\n",
                 c.name, sim, median(wall), *std::min_element(wall.begin(), wall.end()),
                 *std::max_element(wall.begin(), wall.end()), median(cpu), sim / median(wall), sim / median(cpu),
-                kGoalRealTime, result.walked() ? "walks" : "FAILS", result.strides_completed, result.forward_m);
+                kGoalRealTime, result.walked() ? "walks" : "FAILS", result.strides_completed, result.forward_m, result.lateral_m,
+                result.heading_drift_rad * 180.0 / 3.14159265358979323846);
   }
   return 0;
 }

@@ -247,7 +247,12 @@ World::World(const robot::Robot& robot, const WorldParameters& parameters)
   info.m_erp2 = parameters.contact_erp;
   info.m_restitution = 0.0;
   // Two friction directions per contact point: friction that does not prefer the sliding direction.
+  // Bullet clips the pair to a circle of radius mu * normal impulse (its implicit cone), unless
+  // SOLVER_DISABLE_IMPLICIT_CONE_FRICTION is set.
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  // The contacts' normal rows start from their last impulse (scaled by Bullet's default 0.85), so that
+  // fewer sweeps converge as far (WorldParameters::solver_iterations).
+  info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
 
   // The floor.
   btTransform floor_pose;

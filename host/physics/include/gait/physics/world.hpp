@@ -9,7 +9,8 @@
 /// Contact model (Bullet's multibody sequential-impulse solver): rigid boxes on a rigid floor, friction
 /// coefficient WorldParameters::friction for every robot box (Bullet multiplies the two bodies'
 /// coefficients; the floor's is 1), no restitution, penetration corrected by `contact_erp` per step
-/// (Bullet's default 0.2), contact points kept within Bullet's default breaking threshold. Only the
+/// (Bullet's default 0.2), contact points kept within Bullet's default breaking threshold, each contact's
+/// normal impulse warm-started from its last step (Bullet's articulated warm starting). Only the
 /// robot's boxes touch the floor (the torso and the feet on the Bioloid model); the links do not touch
 /// each other.
 
@@ -27,7 +28,10 @@ struct WorldParameters {
   std::uint32_t step_us = 1000;  ///< fixed physics step: 1 kHz
   double friction = 0.5;         ///< Coulomb coefficient between the robot's boxes and the floor
   double contact_erp = 0.2;      ///< share of a penetration removed per step
-  int solver_iterations = 20;    ///< sequential-impulse sweeps per step
+  /// Sequential-impulse sweeps per step, the contacts' normal rows warm-started from the last step. Ten
+  /// pass every tests/physics tolerance; five let the stock Init page fall within its minute, and ten
+  /// without the warm start let standing creep 5.4 mm sideways in a minute (bench/physics).
+  int solver_iterations = 10;
   double gravity_m_s2 = 9.81;
 };
 
