@@ -219,9 +219,11 @@ struct World::Bullet {
   // Box corners per body, in the body frame, for placing the robot on the floor.
   std::vector<std::vector<Eigen::Vector3d>> corners;
 
-  // Scratch for the description's kinematics.
+  // Scratch for the description's kinematics; data.oMi holds the world placements of the current state
+  // while placements_current (one forward-kinematics pass per state, however many frames are asked for).
   dynamics::Data data;
   Eigen::VectorXd q;
+  bool placements_current = false;
   DriveResponse response;
 
   explicit Bullet(const dynamics::Model& model)
@@ -386,6 +388,7 @@ void World::place_standing(const Eigen::VectorXd& q_rad) {
   btAlignedObjectArray<btVector3> origins;
   mb.forwardKinematics(rotations, origins);
   mb.updateCollisionObjectWorldTransforms(rotations, origins);
+  b.placements_current = false;
   contacts_.clear();
 }
 
@@ -406,6 +409,7 @@ void World::tilt(double roll_rad, double pitch_rad) {
   btAlignedObjectArray<btVector3> origins;
   mb.forwardKinematics(rotations, origins);
   mb.updateCollisionObjectWorldTransforms(rotations, origins);
+  b.placements_current = false;
 }
 
 void World::set_drive(int joint, const JointDrive& drive) {
@@ -469,6 +473,7 @@ void World::step() {
   const double dt = step_s();
   // One step of exactly dt: no sub-stepping, no interpolation.
   b.world.stepSimulation(dt, 0, dt);
+  b.placements_current = false;
   time_us_ += parameters_.step_us;
   collect_contacts();
 }
@@ -524,8 +529,11 @@ Eigen::Vector3d World::base_linear_velocity() const { return eigen(bullet_->body
 
 dynamics::SE3 World::frame_placement(int frame) const {
   Bullet& b = *bullet_;
-  configuration(*b.body, base_placement(), b.q);
-  dynamics::forwardKinematics(robot_.biped.model, b.data, b.q);
+  if (!b.placements_current) {
+    configuration(*b.body, base_placement(), b.q);
+    dynamics::forwardKinematics(robot_.biped.model, b.data, b.q);
+    b.placements_current = true;
+  }
   return dynamics::framePlacement(robot_.biped.model, b.data, frame);
 }
 
@@ -539,7 +547,9 @@ dynamics::SE3 World::bullet_body_placement(int body) const {
 Eigen::Vector3d World::center_of_mass_m() const {
   Bullet& b = *bullet_;
   configuration(*b.body, base_placement(), b.q);
-  return dynamics::centerOfMass(robot_.biped.model, b.data, b.q);
+  const Eigen::Vector3d com = dynamics::centerOfMass(robot_.biped.model, b.data, b.q);
+  b.placements_current = true;  // centerOfMass ran the forward kinematics of this state
+  return com;
 }
 
 }  // namespace gait::physics
