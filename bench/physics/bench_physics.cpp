@@ -3,11 +3,15 @@
 // beside wall time (on a machine other jobs share, wall time measures them too):
 //  1. standing: a table holding the zero pose, 10 s simulated (no settle, READY or hold);
 //  2. the stock forward walk: pages 5,6 of the stock RoboPlus file imported as `gaitc import-mtn` does,
-//     20 strides with the file's compliance, as README's `gaitc check` example runs it.
-// Usage: bench_physics [runs] [solver_iterations] (default 5 runs, WorldParameters' iterations). Goal (issue 13): >= 50x real time open loop.
+//     20 strides with the file's compliance, as README's `gaitc check` example runs it;
+//  3. the same walk with the firmware in the loop (`gaitc check --firmware`, the balance gains README
+//     uses), boot and gyro calibration included.
+// Usage: bench_physics [runs] [solver_iterations] (default 5 runs, WorldParameters' iterations). Goals (issue
+// 13): >= 50x real time open loop, >= 20x with the firmware in the loop.
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +28,8 @@
 
 namespace {
 
-constexpr double kGoalRealTime = 50.0;  // issue 13, open loop
+constexpr double kGoalRealTime = 50.0;          // issue 13, open loop
+constexpr double kGoalRealTimeFirmware = 20.0;  // issue 13, firmware in the loop
 constexpr int kDefaultRuns = 5;
 constexpr std::uint32_t kStandPeriodUs = 1'000'000;
 constexpr int kStandStrides = 10;
@@ -74,6 +79,7 @@ struct Case {
   const char* name;
   const gait::table::Table* table;
   gait::physics::CheckOptions options;
+  double goal;
 };
 
 }  // namespace
@@ -92,17 +98,20 @@ int main(int argc, char** argv) {
     options.world = world;
     options.settle_s = options.ready_pause_s = options.hold_after_s = 0.0;
     options.strides = kStandStrides;
-    cases.push_back({"standing, 10 s", &stand, options});
+    cases.push_back({"standing, 10 s", &stand, options, kGoalRealTime});
   }
   {
     gait::physics::CheckOptions options;  // README: --strides 20 --slope 1:128,2:128,15:64,16:64,17:64,18:64
     options.world = world;
     options.strides = kWalkStrides;
     options.compliance_slope_by_id = {{1, 128}, {2, 128}, {15, 64}, {16, 64}, {17, 64}, {18, 64}};
-    cases.push_back({"stock walk, 20 strides", &walk, options});
+    cases.push_back({"stock walk, 20 strides", &walk, options, kGoalRealTime});
+    options.firmware = true;  // README: ... --firmware --balance-gains -16,19,58,-32
+    options.balance_gains = std::array<std::int16_t, 4>{-16, 19, 58, -32};
+    cases.push_back({"stock walk, 20 strides, firmware in the loop", &walk, options, kGoalRealTimeFirmware});
   }
 
-  std::printf("open-loop physics check, %d runs each, median (min-max); step %u us, %d solver iterations\n\n", runs,
+  std::printf("physics check, %d runs each, median (min-max); step %u us, %d solver iterations\n\n", runs,
               cases[0].options.world.step_us, cases[0].options.world.solver_iterations);
   std::printf("| run | simulated | wall | CPU | x real time (wall) | x real time (CPU) | goal | verdict (forward, lateral, heading) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
@@ -112,7 +121,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < runs; ++r) {
       const double c0 = thread_cpu_s();
       const auto t0 = std::chrono::steady_clock::now();
-      result = gait::physics::run_open_loop_check(robot, *c.table, c.options);
+      result = gait::physics::run_check(robot, *c.table, c.options);
       wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       cpu.push_back(thread_cpu_s() - c0);
     }
@@ -120,7 +129,7 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.2f s | %.3f s (%.3f-%.3f) | %.3f s | %.1fx | %.1fx | %.0fx | %s, %.0f strides, %.4f m, %.4f m, %.2f deg |\n",
                 c.name, sim, median(wall), *std::min_element(wall.begin(), wall.end()),
                 *std::max_element(wall.begin(), wall.end()), median(cpu), sim / median(wall), sim / median(cpu),
-                kGoalRealTime, result.walked() ? "walks" : "FAILS", result.strides_completed, result.forward_m, result.lateral_m,
+                c.goal, result.walked() ? "walks" : "FAILS", result.strides_completed, result.forward_m, result.lateral_m,
                 result.heading_drift_rad * 180.0 / 3.14159265358979323846);
   }
   return 0;
