@@ -12,7 +12,7 @@ target_include_directories(gait_bullet SYSTEM INTERFACE "${GAIT_BULLET_INCLUDE_D
 target_compile_definitions(gait_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(gait_bullet INTERFACE "${GAIT_BULLET_DYNAMICS}" "${GAIT_BULLET_COLLISION}" "${GAIT_BULLET_LINEAR_MATH}")
 
-add_library(gait_physics STATIC src/world.cpp src/servos.cpp src/check.cpp src/sweep.cpp)
+add_library(gait_physics STATIC src/world.cpp src/servos.cpp src/check.cpp src/sweep.cpp src/gyro.cpp)
 target_include_directories(gait_physics PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(gait_physics PUBLIC gait_robot gait_dynamics gait_simbus gait_table gait_common
                       PRIVATE gait_bullet gait_firmware_bioloid gait_host_warnings)

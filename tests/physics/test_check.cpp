@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -140,7 +141,7 @@ TEST_F(CheckCommand, TodaysCompiledWalksFall) {
 }
 
 // A table the robot cannot play is refused with one line naming the file, exit 1, and nothing is
-// simulated: a truncated table, and a table that drives a servo the robot lacks.
+// simulated: a truncated table, a table that drives a servo the robot lacks, and a robot without soles.
 TEST_F(CheckCommand, TablesForAnotherRobotOrTruncatedAreRefused) {
   const auto& robot = physics_test::bioloid();
   const auto table = standing_table(robot);
@@ -167,6 +168,21 @@ TEST_F(CheckCommand, TablesForAnotherRobotOrTruncatedAreRefused) {
   out = run(std::string(GAITC_PROGRAM) + " check " + path("foreign.gtbl"));
   EXPECT_EQ(out.status, 1) << out.text;
   EXPECT_NE(out.text.find("Dynamixel ID 40"), std::string::npos) << out.text;
+  EXPECT_EQ(std::count(out.text.begin(), out.text.end(), '\n'), 1) << out.text;
+
+  // A URDF whose feet have no collision boxes: the robot has no soles to stand on.
+  std::string urdf;
+  {
+    std::ifstream in(GAIT_MODEL_DIR "/bioloid_typea.urdf");
+    urdf.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  for (std::size_t at; (at = urdf.find("<collision>")) != std::string::npos;)
+    urdf.erase(at, urdf.find("</collision>", at) + std::string("</collision>").size() - at);
+  gait::write_file_atomic(path("no_soles.urdf"), urdf);
+  gait::write_file_atomic(path("stand.gtbl"), table.image().data(), table.image().size());
+  out = run(std::string(GAITC_PROGRAM) + " check " + path("stand.gtbl") + " --robot " + path("no_soles.urdf"));
+  EXPECT_EQ(out.status, 1) << out.text;
+  EXPECT_NE(out.text.find("no_soles.urdf"), std::string::npos) << out.text;
   EXPECT_EQ(std::count(out.text.begin(), out.text.end(), '\n'), 1) << out.text;
 }
 
