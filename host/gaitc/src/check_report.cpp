@@ -146,8 +146,6 @@ std::string cell(double value, int decimals) { return std::isfinite(value) ? fix
 }  // namespace
 
 std::string check_verdict_text(const gait::physics::CheckResult& result, const gait::physics::CheckOptions& options) {
-  if (result.firmware_never_walked)
-    return "NO WALK: the firmware never stood ready at the first key (last state " + result.firmware_final_state + ")";
   if (result.fell && result.fall_time_s < 0.0)
     return "FALLS: " + result.fall_reason + ", " + fixed_text(-result.fall_time_s, 2) + " s before the walk was to begin";
   if (result.fell)
@@ -155,6 +153,8 @@ std::string check_verdict_text(const gait::physics::CheckResult& result, const g
            fixed_text(result.strides_completed, 0) + " of " + std::to_string(options.strides) + " strides";
   if (result.firmware_fell_back)
     return "FALLBACK: the firmware fell back (" + result.fallback_causes + ") without a fall";
+  if (result.firmware_never_walked)
+    return "NO WALK: the firmware never stood ready at the first key (last state " + result.firmware_final_state + ")";
   if (!result.slip_ok)
     return "SLIPS: a stance foot slid " + fixed_text(1e3 * result.max_slip_m, 1) + " mm in one step (limit " +
            fixed_text(1e3 * options.slip_limit_m, 0) + " mm)";

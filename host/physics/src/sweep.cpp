@@ -98,15 +98,15 @@ SweepResult run_sweep(const robot::Robot& robot, const table::Table& table, cons
     world.forward_m = run.forward_m;
     if (world.walked) {
       world.verdict = "walks";
-    } else if (run.firmware_never_walked) {
-      world.verdict = "never walked: the firmware did not reach the first key";
-      world.fail_time_s = 0.0;
     } else if (run.fell) {
       world.verdict = "falls: " + run.fall_reason;
       world.fail_time_s = run.fall_time_s;
     } else if (run.firmware_fell_back) {
       world.verdict = "firmware fell back: " + run.fallback_causes;
       world.fail_time_s = run.fallback_time_s;
+    } else if (run.firmware_never_walked) {
+      world.verdict = "never walked: the firmware did not stand ready at the first key";
+      world.fail_time_s = 0.0;
     } else {
       world.verdict = "slips " + fixed_text(1e3 * run.max_slip_m, 1) + " mm";
       world.fail_time_s = walk_s;
