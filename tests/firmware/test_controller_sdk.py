@@ -59,6 +59,12 @@ def link():
     while packets.ping(port, ID)[1] != COMM_SUCCESS:
         assert time.monotonic() < deadline, "gaitfw-posix did not answer PING on its PC link"
         assert proc.poll() is None, "gaitfw-posix exited"
+    # The PC link answers from the first tick, while the app is still in BOOT; a loaded host can let a test
+    # read the state before the next tick has left it. The tests start from the state boot leads to.
+    boot_states = (STATES["APP_STATE_BOOT"], STATES["APP_STATE_CALIBRATE"])
+    while packets.read1ByteTxRx(port, ID, CT["CT_STATE"])[0] in boot_states:
+        assert time.monotonic() < deadline, "gaitfw-posix did not leave BOOT"
+        time.sleep(0.01)
     yield port, packets
     port.closePort()
     proc.terminate()
