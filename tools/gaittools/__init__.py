@@ -12,7 +12,9 @@ The package talks to the robot's CM-530 controller over a serial port. It is lay
    pySerial errors into messages and exit codes.
 """
 
+from . import project
 from .errors import GaitToolError
 
 __all__ = ["GaitToolError"]
-__version__ = "0.1.0"
+#: The project version, from the top CMakeLists.txt (project.version), as gaitc is built with.
+__version__ = project.version()

@@ -1,14 +1,19 @@
-"""``gaittool``: flash the CM-530, inspect gait tables, find and watch the servos.
+"""``gaittool``: flash the CM-530, inspect gait tables, find and watch the servos, and drive the robot
+through the controller protocol (upload, walk, stop, status, faults, telemetry, a virtual robot).
 
-This is the only layer that prints, draws progress or chooses exit codes. Every failure the user can
-fix ends as one line ``gaittool: error: <port or file>: <problem>; <next step>`` and exit code 2; a
-pySerial failure gets a hint about cables, permissions and drivers, because that is where it comes
+This is the only layer that prints, draws progress or chooses exit codes. Every failure ends as one line
+``gaittool: error: <port or file>: <problem>; <next step>``: exit code 2 for what the user can fix (a
+file, an option, a serial port), 3 when the controller does not answer, 4 when it answers with a refusal.
+A pySerial failure gets a hint about cables, permissions and drivers, because that is where it comes
 from. Any other exception is a bug in gaittool and keeps its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -16,15 +21,25 @@ from typing import Optional, Sequence, TextIO
 
 import serial
 
-from . import bootloader, cm530, dxl, table
-from .errors import GaitToolError
+from . import __version__, bootloader, cm530, controller, dxl, protocol, sim, table
+from .errors import GaitToolError, RobotRefused, RobotSilent
 
 PROG = "gaittool"
 EXIT_OK = 0
 EXIT_ERROR = 2  # as argparse uses for usage errors: every user-fixable failure
+EXIT_SILENT = 3  # the controller did not answer
+EXIT_REFUSED = 4  # the controller answered with a refusal, or stayed in a state the command cannot use
 EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT
 MONITOR_INTERVAL_S = 0.5
 PERCENT = 100
+#: How long a command waits for the robot to reach a state (READY after a stop includes a cycle).
+DEFAULT_STATE_TIMEOUT_S = 20.0
+#: Volts per Present Voltage unit (0.1 V).
+DECIVOLT = 10.0
+#: Tilt fields are in 0.1 degree.
+DECIDEGREE = 10.0
+#: Live-plot redraw period.
+PLOT_REDRAW_S = 0.25
 
 SERIAL_HINT = ("this comes from pySerial, not from gaittool: check that the cable is plugged in and "
                "the board powered, the port name (ls /dev/ttyUSB* /dev/ttyACM*), your permission to use "
@@ -52,13 +67,38 @@ def _positive_float(text: str) -> float:
     return value
 
 
+EXIT_CODES = (f"exit codes: {EXIT_OK} done; {EXIT_ERROR} a usage error, a bad file or a serial port that "
+              f"cannot be opened; {EXIT_SILENT} the robot did not answer; {EXIT_REFUSED} the robot "
+              f"refused (an error bit, or a state the command cannot use); {EXIT_INTERRUPTED} Ctrl-C")
+
+
+def _verbosity() -> argparse.ArgumentParser:
+    """--quiet/--verbose, accepted before or after the subcommand."""
+    common = argparse.ArgumentParser(add_help=False)
+    group = common.add_mutually_exclusive_group()
+    group.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=0,
+                       default=argparse.SUPPRESS, help="print only results and errors")
+    group.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=2,
+                       default=argparse.SUPPRESS, help="also print each step")
+    return common
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with --help on every subcommand."""
+    common = _verbosity()
     parser = argparse.ArgumentParser(
-        prog=PROG,
+        prog=PROG, parents=[common], epilog=EXIT_CODES,
         description="Tools for the Bioloid gait project: flash the CM-530, inspect gait tables, "
-                    "scan and monitor the AX-12A servos.")
+                    "scan and monitor the AX-12A servos, and drive the robot (or a virtual one) "
+                    "through the controller protocol.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _real_add = sub.add_parser
+
+    def add_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
+        return _real_add(name, parents=[common], epilog=EXIT_CODES, **kwargs)  # type: ignore[arg-type]
+
+    sub.add_parser = add_parser  # type: ignore[method-assign]
 
     p = sub.add_parser(
         "flash", help="write a firmware .bin to the CM-530 through its bootloader",
@@ -107,23 +147,122 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--count", type=int, default=0, metavar="N",
                            help="stop after N readings (default 0: until Ctrl-C)")
         p.set_defaults(func=func)
+    _add_drive_commands(sub)
     return parser
 
 
+def _add_link_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--port", required=True,
+                   help="the controller's PC link: the CM-530's serial device (/dev/ttyUSB0), the path "
+                        "gaittool sim printed, or a pyserial URL")
+    p.add_argument("--reply-margin-ms", type=float, default=controller.DEFAULT_REPLY_MARGIN_MS,
+                   metavar="MS", help="extra time to wait for each reply (default %(default)s)")
+    p.add_argument("--timeout", type=_positive_float, default=DEFAULT_STATE_TIMEOUT_S, metavar="SECONDS",
+                   help="how long to wait for the robot to reach a state (default %(default)s s)")
+
+
+def _add_drive_commands(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """The controller-protocol commands (firmware/CONTROL_TABLE.md): ID 200 on the PC link, 57600 8N1."""
+    protocol_note = (" Talks to the gait firmware at Dynamixel ID 200 on the CM-530's PC link (57600 "
+                     "8N1; firmware/CONTROL_TABLE.md) through the ROBOTIS dynamixel-sdk.")
+    p = sub.add_parser("walk", help="start walking (WALK); with --strides, stop after N strides",
+                       description="Send WALK: READY moves to the table's first key, then walks. With "
+                                   "--strides N, wait N table periods (counted in the firmware's frames), "
+                                   "send STOP and wait for READY." + protocol_note)
+    _add_link_options(p)
+    p.add_argument("--strides", type=int, metavar="N", help="stop after N table periods")
+    p.add_argument("--table", type=Path, metavar="FILE",
+                   help="the active table's file, for its period (needed with --strides; its CRC must "
+                        "match the robot's)")
+    p.set_defaults(func=cmd_walk)
+    for name, text, more in (
+            ("stop", "stop walking (STOP) and wait for READY",
+             "STOP plays on to the end of the cycle (STOPPING), then READY."),
+            ("fallback", "fall back now (FALLBACK), an emergency stop",
+             "The robot lowers its torque, crouches and turns the torque off (SAFE); the fault log "
+             "records cause COMMAND. gaittool clear brings it back."),
+            ("clear", "clear the fault log (CLEAR_FAULTS) and wait for READY",
+             "Waits out FALLBACK first (CLEAR is refused then), then SAFE -> BOOT -> CALIBRATE -> READY.")):
+        p = sub.add_parser(name, help=text, description=f"{text[0].upper()}{text[1:]}. {more}"
+                                                         + protocol_note)
+        _add_link_options(p)
+        p.set_defaults(func=globals()[f"cmd_{name}"])
+    p = sub.add_parser("status", help="show the robot's state, table, bank, battery, gyro and servos",
+                       description="Show the controller's state, active table (name when --table "
+                                   "matches its CRC), bank, battery, gyro and what it knows of the servos "
+                                   "(the control table has no per-servo fields: replies, last voltage, "
+                                   "the fault log's servo)." + protocol_note)
+    _add_link_options(p)
+    p.add_argument("--table", type=Path, action="append", default=[], metavar="FILE",
+                   help="a table file whose name to show when its CRC is the active one (repeatable)")
+    p.set_defaults(func=cmd_status)
+    p = sub.add_parser("faults", help="show the fault log in words",
+                       description="Show the fault log (every fallback cause since the last clear, the "
+                                   "first one's tick, state and servo), decoded with the firmware's own "
+                                   "descriptions." + protocol_note)
+    _add_link_options(p)
+    p.set_defaults(func=cmd_faults)
+    p = sub.add_parser("telemetry", help="poll state, gyro and tilt; plot live and/or record CSV",
+                       description="Poll the status part of the control table (one READ per sample, as "
+                                   "fast as the link allows: about 25 Hz at 57600 baud) for --seconds: "
+                                   "state, ticks, frames, gyro raw and tilt, battery, servo voltage, fault "
+                                   "causes. The control table has no per-joint goal or present positions, "
+                                   "so none are recorded. A live matplotlib plot when there is a display "
+                                   "(unless --no-plot); --record FILE.csv for later plotting."
+                                   + protocol_note)
+    _add_link_options(p)
+    p.add_argument("--seconds", type=_positive_float, default=10.0, metavar="N",
+                   help="how long to record (default %(default)s)")
+    p.add_argument("--record", type=Path, metavar="FILE.csv", help="write every sample to a CSV file")
+    p.add_argument("--no-plot", dest="plot", action="store_false", help="no live plot")
+    p.set_defaults(func=cmd_telemetry)
+    p = sub.add_parser("upload", help="put a gait table on the robot (BEGIN, chunks, COMMIT)",
+                       description="Upload TABLE with the protocol's upload commands: UPLOAD_BEGIN, the "
+                                   "image in 64-byte chunks in order, UPLOAD_COMMIT. The firmware verifies "
+                                   "the table (CRC included) and makes it active; on any failure the "
+                                   "previous table stays active and gaittool says why. Chunks carry no "
+                                   "offset today (issue 15 adds them): a chunk whose reply is lost is "
+                                   "sent again only when UPLOAD_BYTES shows it did not land. The robot "
+                                   "must be READY or SAFE." + protocol_note)
+    p.add_argument("table", type=Path, metavar="TABLE", help="gait table written by gaitc compile")
+    _add_link_options(p)
+    p.add_argument("--no-check", dest="check", action="store_false",
+                   help="send the file even when its header or CRC is wrong here, to let the firmware "
+                        "judge it")
+    p.set_defaults(func=cmd_upload)
+    p = sub.add_parser("sim", help="start a virtual robot and print its port",
+                       description="Start a virtual robot and print the path of its PC link (a "
+                                   "pseudo-terminal) as the first line; every command above, and an "
+                                   "unmodified DynamixelSDK script, can use it. Without --physics: the "
+                                   "firmware on the POSIX board (gaitfw-posix) with the simulated servos "
+                                   "(gait-simbus). With --physics: gaitc twin (Bullet, servos, gyro and "
+                                   "the firmware in real time). Runs until Ctrl-C. Programs come from "
+                                   "--build-dir (default build/host) or $GAITC, $GAITFW_POSIX, $GAIT_SIMBUS.")
+    p.add_argument("--table", type=Path, default=sim.DEFAULT_TABLE, metavar="FILE",
+                   help="the table the robot starts with (default %(default)s, written by tools/run demo)")
+    p.add_argument("--physics", action="store_true", help="the physics twin (gaitc twin)")
+    p.add_argument("--build-dir", type=Path, metavar="DIR", help="host build tree (default build/host)")
+    p.add_argument("twin_args", nargs=argparse.REMAINDER, metavar="-- TWIN_OPTIONS",
+                   help="with --physics, options passed on to gaitc twin (e.g. -- --balance-gains ...)")
+    p.set_defaults(func=cmd_sim)
+
+
 def _note(text: str) -> None:
-    print(f"{PROG}: {text}", file=sys.stderr)
+    if _VERBOSITY >= 1:
+        print(f"{PROG}: {text}", file=sys.stderr)
 
 
 class _ProgressLine:
-    """Draws ``flash: sent/total bytes (p%)`` on one terminal line; silent when not a terminal."""
+    """Draws ``<label>: sent/total bytes (p%)`` on one terminal line; silent when not a terminal."""
 
-    def __init__(self, stream: TextIO) -> None:
+    def __init__(self, stream: TextIO, label: str = "flash", enabled: bool = True) -> None:
         self.stream = stream
-        self.enabled = stream.isatty()
+        self.label = label
+        self.enabled = enabled and stream.isatty()
 
     def __call__(self, sent: int, total: int) -> None:
         if self.enabled:
-            self.stream.write(f"\rflash: {sent}/{total} bytes ({PERCENT * sent // total}%)")
+            self.stream.write(f"\r{self.label}: {sent}/{total} bytes ({PERCENT * sent // total}%)")
             self.stream.flush()
 
     def done(self) -> None:
@@ -221,11 +360,316 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+_VERBOSITY = 1  # 0 --quiet, 1 normal, 2 --verbose; set by main
+
+
+def _step(text: str) -> None:
+    """A note printed only with --verbose."""
+    if _VERBOSITY >= 2:
+        _note(text)
+
+
+def _say(text: str) -> None:
+    """A result line on stdout, left out with --quiet."""
+    if _VERBOSITY >= 1:
+        print(text)
+
+
+def _link(args: argparse.Namespace) -> dxl.Bus:
+    _step(f"opening {args.port} at {controller.PC_BAUD} baud, controller ID {controller.controller_id()}")
+    return controller.open_link(args.port, args.reply_margin_ms)
+
+
+def _table_of(path: Path, check: bool = True) -> bytes:
+    """The bytes of a table file; with ``check``, its header and CRC must be right (table.parse_table)."""
+    try:
+        image = path.read_bytes()
+    except OSError as exc:
+        raise GaitToolError(f"{path}: cannot read it ({exc.strerror}); give a table written by "
+                            "gaitc compile") from exc
+    if check:
+        table.parse_table(image, str(path))
+    return image
+
+
+def cmd_walk(args: argparse.Namespace) -> int:
+    """``gaittool walk``: WALK, and with --strides N, STOP after N table periods."""
+    period_frames = 0
+    if args.strides is not None:
+        if args.strides <= 0 or args.table is None:
+            raise GaitToolError("--strides N needs N > 0 and --table FILE (the active table, for its "
+                                "period)")
+        info = table.read_table_info(args.table)
+        period_frames = -(-info.duration_us // info.tick_us)
+    with _link(args) as bus:
+        if args.strides is not None:
+            active = controller.read_field(bus, "TABLE_CRC")
+            if active != info.crc32:
+                raise GaitToolError(f"{args.table}: CRC {info.crc32:#010x} is not the robot's active table "
+                                    f"({active:#010x}); upload it first or give the active table's file")
+        controller.command(bus, "WALK")
+        _step("WALK sent; waiting for READY to reach the first key")
+        state = controller.wait_for_state(bus, {"WALK"}, args.timeout, leave={"READY", "BOOT", "CALIBRATE"})
+        if state != "WALK":
+            raise RobotRefused(f"{args.port}: the robot went to {state} instead of walking; gaittool faults "
+                               "says why")
+        if args.strides is None:
+            _say(f"walk: {args.port} is walking; gaittool stop stops it")
+            return EXIT_OK
+        start = controller.read_field(bus, "FRAMES")
+        target = start + args.strides * period_frames
+        while True:
+            s = controller.read_status(bus)
+            if controller.state_name(s["STATE"]) != "WALK":
+                raise RobotRefused(f"{args.port}: the robot left WALK for {controller.state_name(s['STATE'])} "
+                                   f"after {(s['FRAMES'] - start) / period_frames:.1f} strides; gaittool "
+                                   "faults says why")
+            if s["FRAMES"] >= target:
+                break
+            time.sleep(controller.POLL_S)
+        controller.command(bus, "STOP")
+        controller.wait_for_state(bus, {"READY"}, args.timeout)
+    _say(f"walk: {args.strides} strides on {args.port}, stopped, READY")
+    return EXIT_OK
+
+
+def cmd_stop(args: argparse.Namespace) -> int:
+    """``gaittool stop``: STOP, then wait for READY."""
+    with _link(args) as bus:
+        controller.command(bus, "STOP")
+        controller.wait_for_state(bus, {"READY"}, args.timeout)
+    _say(f"stop: {args.port} is READY")
+    return EXIT_OK
+
+
+def cmd_fallback(args: argparse.Namespace) -> int:
+    """``gaittool fallback``: FALLBACK now."""
+    with _link(args) as bus:
+        controller.command(bus, "FALLBACK")
+        state = controller.state_name(controller.read_field(bus, "STATE"))
+    _say(f"fallback: {args.port} is {state}; gaittool clear brings it back")
+    return EXIT_OK
+
+
+def cmd_clear(args: argparse.Namespace) -> int:
+    """``gaittool clear``: wait out FALLBACK, CLEAR_FAULTS, wait for READY."""
+    with _link(args) as bus:
+        controller.wait_for_state(bus, set(), args.timeout, leave={"FALLBACK"})
+        controller.command(bus, "CLEAR_FAULTS")
+        state = controller.wait_for_state(bus, {"READY"}, args.timeout, leave={"BOOT", "CALIBRATE", "SAFE"})
+        if state != "READY":
+            raise RobotRefused(f"{args.port}: after CLEAR the robot went to {state}, not READY; gaittool "
+                               "status says why")
+    _say(f"clear: fault log cleared, {args.port} is READY")
+    return EXIT_OK
+
+
+def _names(prefix: str, mask: int) -> str:
+    found = protocol.bits(prefix, mask)
+    return ", ".join(f"{protocol.short_name(c, prefix)} ({c.comment})" for c in found) or "none"
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    """``gaittool status``: the controller's state, table, bank, battery, gyro and servos."""
+    names = {}
+    for path in args.table:
+        info = table.read_table_info(path)
+        names[info.crc32] = f"{info.name or '(no name)'} ({path})"
+    with _link(args) as bus:
+        s = controller.read_status(bus)
+    gyro = protocol.by_value("GYRO_", s["GYRO_STATUS"])
+    table_status = protocol.by_value("GT_", s["TABLE_STATUS"])
+    bank = "none" if s["ACTIVE_BANK"] == 0xFF else str(s["ACTIVE_BANK"])
+    sequence = "compiled-in" if s["BANK_SEQUENCE"] == 0 else f"upload #{s['BANK_SEQUENCE']}"
+    no_sample = protocol.value("CT_NO_SAMPLE")
+
+    def raw(value: int) -> str:
+        return "no sample" if value == no_sample else str(value)
+
+    print(f"state:    {controller.state_name(s['STATE'])}")
+    print(f"faults:   {_names('APP_FAULT_', s['FAULTS'])}")
+    print(f"table:    CRC {s['TABLE_CRC']:#010x} {names.get(s['TABLE_CRC'], '')}".rstrip())
+    print(f"          {s['JOINT_COUNT']} joints, tick {s['TICK_US']} us, status "
+          f"{protocol.short_name(table_status, 'GT_')}")
+    print(f"bank:     {bank} ({sequence}); last upload "
+          f"{protocol.short_name(protocol.by_value('BANK_UPLOAD_', s['UPLOAD_STATUS']), 'BANK_UPLOAD_')}")
+    print(f"battery:  raw {raw(s['BATTERY_RAW'])} (scale unconfirmed); servo-reported "
+          f"{s['SERVO_VOLTAGE'] / DECIVOLT:.1f} V")
+    print(f"gyro:     {protocol.short_name(gyro, 'GYRO_')} ({gyro.comment}); centres "
+          f"{s['GYRO_X_CENTRE']}/{s['GYRO_Y_CENTRE']}, raw {raw(s['GYRO_X_RAW'])}/{raw(s['GYRO_Y_RAW'])}, "
+          f"tilt roll {s['GYRO_ROLL_TILT'] / DECIDEGREE:.1f} pitch {s['GYRO_PITCH_TILT'] / DECIDEGREE:.1f} deg")
+    servo = "none" if s["FAULT_SERVO_ID"] == 0 else (
+        f"id {s['FAULT_SERVO_ID']} ({_servo_error(s['FAULT_SERVO_ERROR'])})")
+    print(f"servos:   {s['SERVO_REPLIES']} status replies; the fault log's servo: {servo}")
+    print(f"link:     {s['PC_PACKETS']} packets, {s['PC_BAD']} bad; ticks {s['TICKS']}, missed "
+          f"{s['MISSED_TICKS']}, fallbacks {s['FALLBACKS']}")
+    return EXIT_OK
+
+
+def _servo_error(error: int) -> str:
+    if error == 0:
+        return "no reply"
+    return ", ".join(name for bit, name in dxl.STATUS_ERROR_BITS.items() if error & bit) or f"{error:#04x}"
+
+
+def cmd_faults(args: argparse.Namespace) -> int:
+    """``gaittool faults``: the fault log, in the firmware's words."""
+    with _link(args) as bus:
+        s = controller.read_status(bus)
+    causes = protocol.bits("FALLBACK_", s["FAULT_CAUSES"])
+    if not causes:
+        print(f"faults: none since the last clear ({s['FALLBACKS']} fallbacks since boot)")
+        return EXIT_OK
+    for c in causes:
+        print(f"cause:  {protocol.short_name(c, 'FALLBACK_')}: {c.comment}")
+    print(f"first:  at tick {s['FAULT_TICK']}, in state {controller.state_name(s['FAULT_STATE'])}")
+    if s["FAULT_SERVO_ID"]:
+        print(f"servo:  id {s['FAULT_SERVO_ID']}: {_servo_error(s['FAULT_SERVO_ERROR'])}")
+    print(f"now:    {controller.state_name(s['STATE'])}, {s['FALLBACKS']} fallbacks since boot; "
+          "gaittool clear clears the log")
+    return EXIT_OK
+
+
+#: Telemetry columns: (CSV name, field, scale divisor or None for the raw integer).
+TELEMETRY_COLUMNS = (("state", "STATE", None), ("ticks", "TICKS", None), ("frames", "FRAMES", None),
+                     ("gyro_x_raw", "GYRO_X_RAW", None), ("gyro_y_raw", "GYRO_Y_RAW", None),
+                     ("roll_tilt_deg", "GYRO_ROLL_TILT", DECIDEGREE),
+                     ("pitch_tilt_deg", "GYRO_PITCH_TILT", DECIDEGREE),
+                     ("battery_raw", "BATTERY_RAW", None), ("servo_voltage_v", "SERVO_VOLTAGE", DECIVOLT),
+                     ("fault_causes", "FAULT_CAUSES", None), ("missed_ticks", "MISSED_TICKS", None))
+
+
+class _LivePlot:
+    """State, gyro and tilt against time in a matplotlib window, redrawn a few times a second."""
+
+    def __init__(self) -> None:
+        import matplotlib.pyplot as plt  # only with a display: the other commands never need it
+        self.plt = plt
+        plt.ion()
+        self.figure, self.axes = plt.subplots(3, 1, sharex=True)
+        self.figure.canvas.manager.set_window_title("gaittool telemetry")
+        self.lines = {}
+        for ax, names in zip(self.axes, (("state",), ("gyro_x_raw", "gyro_y_raw"),
+                                         ("roll_tilt_deg", "pitch_tilt_deg"))):
+            for name in names:
+                (self.lines[name],) = ax.plot([], [], label=name)
+            ax.legend(loc="upper left")
+        self.axes[-1].set_xlabel("time (s)")
+        self.last = 0.0
+
+    def update(self, rows: list[dict[str, float]]) -> None:
+        if time.monotonic() - self.last < PLOT_REDRAW_S:
+            return
+        self.last = time.monotonic()
+        t = [r["time_s"] for r in rows]
+        for name, line in self.lines.items():
+            line.set_data(t, [r[name] for r in rows])
+        for ax in self.axes:
+            ax.relim()
+            ax.autoscale_view()
+        self.plt.pause(0.001)
+
+
+def cmd_telemetry(args: argparse.Namespace) -> int:
+    """``gaittool telemetry``: poll the status fields for --seconds; plot and/or record CSV."""
+    plot = _LivePlot() if args.plot and (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
+        else None
+    rows: list[dict[str, float]] = []
+    with _link(args) as bus:
+        start = time.monotonic()
+        while time.monotonic() - start < args.seconds:
+            s = controller.read_status(bus)
+            row: dict[str, float] = {"time_s": round(time.monotonic() - start, 4)}
+            for name, field, scale in TELEMETRY_COLUMNS:
+                row[name] = s[field] / scale if scale else s[field]
+            rows.append(row)
+            if plot:
+                plot.update(rows)
+            _step(" ".join(f"{k}={v}" for k, v in row.items()))
+    if args.record:
+        with open(args.record, "w", newline="", encoding="utf-8") as out:
+            writer = csv.DictWriter(out, fieldnames=["time_s", *(c[0] for c in TELEMETRY_COLUMNS)])
+            writer.writeheader()
+            writer.writerows(rows)
+    rate = len(rows) / args.seconds
+    states = []
+    for r in rows:
+        name = controller.state_name(int(r["state"]))
+        if not states or states[-1] != name:
+            states.append(name)
+    _say(f"telemetry: {len(rows)} samples in {args.seconds:g} s ({rate:.0f} Hz), states "
+         f"{' -> '.join(states)}" + (f"; recorded to {args.record}" if args.record else ""))
+    return EXIT_OK
+
+
+def cmd_upload(args: argparse.Namespace) -> int:
+    """``gaittool upload``: BEGIN, chunks, COMMIT, then check the robot's CRC is the file's."""
+    image = _table_of(args.table, args.check)
+    crc = table.table_crc32(image)
+    with _link(args) as bus:
+        state = controller.state_name(controller.read_field(bus, "STATE"))
+        if state not in ("READY", "SAFE"):
+            raise RobotRefused(f"{args.port}: the robot is {state}; an upload needs READY or SAFE "
+                               "(gaittool stop first); nothing was sent")
+        progress = _ProgressLine(sys.stderr, "upload", enabled=_VERBOSITY >= 1)
+        started = time.monotonic()
+        try:
+            result = controller.upload(bus, image, progress=progress)
+        finally:
+            progress.done()
+    if result.table_crc != crc:
+        raise RobotRefused(f"{args.port}: after the commit the active table's CRC is {result.table_crc:#010x}, "
+                           f"not the file's {crc:#010x}; run gaittool status")
+    retries = f", {result.chunk_retries} chunks sent again" if result.chunk_retries else ""
+    _say(f"upload: {result.bytes_sent} bytes of {args.table} in {time.monotonic() - started:.1f} s; active "
+         f"on {args.port}: bank {result.bank}, upload #{result.sequence}, CRC {crc:#010x}{retries}")
+    return EXIT_OK
+
+
+def _interrupt(_signum: int, _frame: object) -> None:
+    """SIGTERM stops ``sim`` as Ctrl-C does: the virtual robot's programs are stopped, not orphaned."""
+    raise KeyboardInterrupt
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    """``gaittool sim``: start the virtual robot, print its port, run until Ctrl-C or SIGTERM."""
+    extra = [a for a in args.twin_args if a != "--"] if args.twin_args else []
+    if extra and not args.physics:
+        raise GaitToolError(f"options after -- ({' '.join(extra)}) are for gaitc twin; add --physics")
+    signal.signal(signal.SIGTERM, _interrupt)
+    robot = sim.VirtualRobot(args.table, physics=args.physics, build_dir=args.build_dir, twin_args=extra)
+    try:
+        print(robot.port, flush=True)
+        kind = "gaitc twin (physics)" if args.physics else "gaitfw-posix + gait-simbus"
+        if _VERBOSITY >= 1:
+            _note(f"sim: {kind} with {args.table}; e.g. gaittool status --port {robot.port}; Ctrl-C stops it")
+        while True:
+            ended = robot.exited()
+            if ended:
+                raise GaitToolError(f"sim: {ended}; the virtual robot stopped")
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        summary = robot.close()
+        if summary and _VERBOSITY >= 1:
+            print(summary, file=sys.stderr)
+        return EXIT_OK
+    finally:
+        robot.close()
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; return the exit code (injectable ``argv`` for tests)."""
     args = build_parser().parse_args(argv)
+    global _VERBOSITY
+    _VERBOSITY = getattr(args, "verbosity", 1)
     try:
         return args.func(args)
+    except RobotSilent as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_SILENT
+    except RobotRefused as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_REFUSED
     except GaitToolError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_ERROR

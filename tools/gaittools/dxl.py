@@ -36,6 +36,9 @@ GOAL_POSITION_BYTES = 2
 #: One READ covers Present Position .. Present Temperature (36..43), so a servo costs one transaction.
 STATUS_READ_BYTES = ADDR_PRESENT_TEMPERATURE - ADDR_PRESENT_POSITION + 1
 POSITION_MAX = 1023
+#: The status packet's error bits (AX-12A e-manual, Status Packet), as a controller's fault log holds them.
+STATUS_ERROR_BITS = {1 << 0: "input voltage", 1 << 1: "angle limit", 1 << 2: "overheating",
+                     1 << 3: "range", 1 << 4: "checksum", 1 << 5: "overload", 1 << 6: "instruction"}
 VOLTAGE_SCALE = 10.0  # Present Voltage is in units of 0.1 V
 #: Highest unicast ID of Protocol 1.0 (0xFE is broadcast).
 MAX_ID = 253

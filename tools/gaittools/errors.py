@@ -8,3 +8,12 @@ class GaitToolError(Exception):
     while anything else is a bug and keeps its traceback. Every message names the port or file
     concerned and ends with the next step the user can take, so it is complete on one line.
     """
+
+
+class RobotSilent(GaitToolError):
+    """The controller did not answer (no status packet): exit code ``EXIT_SILENT`` of the command line."""
+
+
+class RobotRefused(GaitToolError):
+    """The controller answered with an error bit, or stayed in a state the command could not use: exit
+    code ``EXIT_REFUSED``."""

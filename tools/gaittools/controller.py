@@ -1,0 +1,192 @@
+"""The controller protocol (firmware/CONTROL_TABLE.md): the CM-530 firmware at Dynamixel ID 200 on the
+PC link, driven through the real ``dynamixel_sdk`` (``dxl.Bus``) as any client would.
+
+Layer 3 of the package: typed functions that take the open ``Bus`` first and raise ``RobotSilent`` (no
+reply) or ``RobotRefused`` (a reply with an error bit) with a message naming the cause in the firmware's
+own words (``protocol``). Addresses, commands and codes all come from the firmware headers.
+
+Upload uses what the protocol has today: BEGIN, 64-byte chunks that the firmware appends in order, COMMIT.
+A chunk whose reply is lost is retried only after UPLOAD_BYTES says whether it landed, so a retry never
+doubles or skips bytes. Offset-addressed chunks (issue 15) will replace that check.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+from dynamixel_sdk import COMM_SUCCESS
+
+from . import dxl, protocol
+from .errors import RobotRefused, RobotSilent
+
+#: The PC link's rate (USART3, 57600 8N1).
+PC_BAUD = 57600
+#: Extra reply time over the SDK's own (2 x 16 ms latency + 2 ms): a control tick is 2..8 ms, a page erase
+#: stalls the firmware up to 40 ms, and a virtual robot on a pseudo-terminal may be scheduled late.
+DEFAULT_REPLY_MARGIN_MS = 60.0
+#: How often a lost reply is asked again before the robot counts as silent.
+ATTEMPTS = 3
+#: Polling period while waiting for a state.
+POLL_S = 0.02
+#: One READ covers the whole status part of the table (0 .. CT_RESERVED_FIRST): one transaction per sample.
+STATUS_BYTES = protocol.value("CT_RESERVED_FIRST")
+ERR_RANGE = 1 << 3
+_READ_RETRY_S = 0.05
+
+
+def controller_id() -> int:
+    """The controller's Dynamixel ID (200)."""
+    return protocol.value("CT_CONTROLLER_ID")
+
+
+def open_link(port: str, reply_margin_ms: float = DEFAULT_REPLY_MARGIN_MS) -> dxl.Bus:
+    """Open the PC link of the controller on ``port`` (device path or pyserial URL)."""
+    return dxl.Bus(port, PC_BAUD, reply_margin_ms)
+
+
+def state_name(state: int) -> str:
+    """``2`` -> ``READY``."""
+    return protocol.short_name(protocol.by_value("APP_STATE_", state), "APP_STATE_")
+
+
+def _silent(bus: dxl.Bus, what: str, comm_result: int) -> RobotSilent:
+    return RobotSilent(
+        f"{bus.name}: the controller (ID {controller_id()}) did not answer {what} "
+        f"({bus.describe(comm_result)}); check that the CM-530 runs the gait firmware, is powered and on "
+        "this port (or that the virtual robot, gaittool sim, is running)")
+
+
+def read(bus: dxl.Bus, address: int, length: int) -> bytes:
+    """READ ``length`` bytes at ``address``, asking again after a lost reply."""
+    comm_result = COMM_SUCCESS
+    for _ in range(ATTEMPTS):
+        data, comm_result, error = bus.packets.readTxRx(bus.port, controller_id(), address, length)
+        if comm_result == COMM_SUCCESS and len(data) == length:
+            if error:
+                raise RobotRefused(f"{bus.name}: the controller refused a READ of {length} bytes at "
+                                   f"{address} ({bus.describe(comm_result, error)})")
+            return bytes(data)
+        time.sleep(_READ_RETRY_S)
+    raise _silent(bus, f"a READ at address {address}", comm_result)
+
+
+def read_status(bus: dxl.Bus) -> dict[str, int]:
+    """Every status field of the control table, by short name (``STATE``, ``TABLE_CRC``, ...)."""
+    return protocol.decode(read(bus, 0, STATUS_BYTES), 0)
+
+
+def read_field(bus: dxl.Bus, name: str) -> int:
+    """One field, e.g. ``read_field(bus, "STATE")``."""
+    f = protocol.fields()[name]
+    return protocol.decode(read(bus, f.address, f.size), f.address)[name]
+
+
+def _write(bus: dxl.Bus, address: int, data: bytes) -> tuple[int, int]:
+    """One WRITE; (comm_result, error byte)."""
+    return bus.packets.writeTxRx(bus.port, controller_id(), address, len(data), list(data))
+
+
+def command(bus: dxl.Bus, name: str) -> None:
+    """WRITE COMMAND = CT_COMMAND_<name>; a refusal names the state the robot is in.
+
+    A lost reply is not sent again: the command may have been acted on; the caller reads the state.
+    """
+    comm_result, error = _write(bus, protocol.value("CT_COMMAND"),
+                                bytes([protocol.value(f"CT_COMMAND_{name}")]))
+    if comm_result != COMM_SUCCESS:
+        raise _silent(bus, f"the {name} command", comm_result)
+    if error:
+        state = state_name(read_field(bus, "STATE"))
+        raise RobotRefused(f"{bus.name}: the controller refused {name} in state {state} "
+                           f"({bus.describe(comm_result, error)}); see firmware/CONTROL_TABLE.md, Commands")
+
+
+def wait_for_state(bus: dxl.Bus, wanted: set[str], timeout_s: float,
+                   leave: Optional[set[str]] = None) -> str:
+    """Poll STATE until it is one of ``wanted`` (state names); return it. With ``leave``, also return
+    as soon as the state is outside ``leave`` (the states that may pass on the way). Raises
+    ``RobotRefused`` on timeout, naming the state it stayed in."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        state = state_name(read_field(bus, "STATE"))
+        if state in wanted or (leave is not None and state not in leave):
+            return state
+        if time.monotonic() > deadline:
+            raise RobotRefused(f"{bus.name}: the controller stayed in {state} for {timeout_s:.0f} s, not "
+                               f"{' or '.join(sorted(wanted))}; gaittool status and gaittool faults say why")
+        time.sleep(POLL_S)
+
+
+def describe_upload_failure(bus: dxl.Bus) -> str:
+    """The firmware's reason for the last upload failure, from UPLOAD_STATUS and its detail fields."""
+    s = read_status(bus)
+    upload = protocol.by_value("BANK_UPLOAD_", s["UPLOAD_STATUS"])
+    text = f"{protocol.short_name(upload, 'BANK_UPLOAD_')}: {upload.comment}"
+    if upload.name == "BANK_UPLOAD_ERR_TABLE":
+        table = protocol.by_value("GT_", s["UPLOAD_TABLE_STATUS"])
+        text += f"; the table: {protocol.short_name(table, 'GT_')} ({table.comment})"
+    elif upload.name == "BANK_UPLOAD_ERR_FLASH":
+        flash = protocol.by_value("BOARD_FLASH_", s["UPLOAD_FLASH_ERROR"])
+        text += f"; the flash: {protocol.short_name(flash, 'BOARD_FLASH_')} ({flash.comment})"
+    return text + f"; state {state_name(s['STATE'])}"
+
+
+@dataclass(frozen=True)
+class UploadResult:
+    """What the firmware reports after a committed upload."""
+
+    table_crc: int
+    bank: int
+    sequence: int
+    bytes_sent: int
+    chunk_retries: int
+
+
+def upload(bus: dxl.Bus, image: bytes, progress: Optional[Callable[[int, int], None]] = None) -> UploadResult:
+    """BEGIN, the image in order in chunks of CT_UPLOAD_DATA_BYTES, COMMIT; the firmware verifies the
+    table (CRC included). Any failure raises with the firmware's reason; the firmware keeps the previous
+    table active then (CONTROL_TABLE.md, Uploading a table)."""
+    window = protocol.value("CT_UPLOAD_DATA_BYTES")
+    data_address = protocol.value("CT_UPLOAD_DATA")
+
+    def refused(step: str) -> RobotRefused:
+        return RobotRefused(f"{bus.name}: the controller refused the upload at {step}: "
+                            f"{describe_upload_failure(bus)}; the previous table stays active")
+
+    try:
+        command(bus, "UPLOAD_BEGIN")
+    except RobotRefused:
+        raise refused("BEGIN") from None
+    retries = 0
+    sent = 0
+    while sent < len(image):
+        chunk = image[sent:sent + window]
+        for _ in range(ATTEMPTS):
+            comm_result, error = _write(bus, data_address, chunk)
+            if comm_result == COMM_SUCCESS:
+                break
+            # The reply was lost: UPLOAD_BYTES says whether the chunk landed before it is sent again.
+            staged = read_field(bus, "UPLOAD_BYTES")
+            if staged == sent + len(chunk):
+                error = 0
+                break
+            if staged != sent:
+                raise RobotRefused(f"{bus.name}: the upload lost its place ({staged} bytes staged, "
+                                   f"{sent} sent); run the upload again, the previous table stays active")
+            retries += 1
+        else:
+            raise _silent(bus, f"the upload chunk at byte {sent}", comm_result)
+        if error:
+            raise refused(f"the chunk at byte {sent}")
+        sent += len(chunk)
+        if progress:
+            progress(sent, len(image))
+    try:
+        command(bus, "UPLOAD_COMMIT")
+    except RobotRefused:
+        raise refused("COMMIT") from None
+    s = read_status(bus)
+    return UploadResult(table_crc=s["TABLE_CRC"], bank=s["ACTIVE_BANK"], sequence=s["BANK_SEQUENCE"],
+                        bytes_sent=sent, chunk_retries=retries)
