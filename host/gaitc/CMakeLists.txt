@@ -11,6 +11,8 @@ add_executable(gaitc
   src/filter_report.cpp src/check_report.cpp src/check_command.cpp)
 target_link_libraries(gaitc PRIVATE gait_common gait_robot gait_motion gait_capture gait_retarget gait_filter gait_dynamics gait_roboplus gait_table gait_physics gait_host_warnings)
 # The default robot is the project's model, found through the source tree the binary was built from.
+# The version of `gaitc --version`: the project's (top CMakeLists.txt), which gaittool reads too.
+target_compile_definitions(gaitc PRIVATE GAITC_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(gaitc PRIVATE
   GAIT_DEFAULT_URDF="${gaitc_model_dir}/bioloid_typea.urdf"
   GAIT_DEFAULT_SERVO_MAP="${gaitc_model_dir}/servo_map.csv")

@@ -34,6 +34,8 @@ MONITOR_INTERVAL_S = 0.5
 PERCENT = 100
 #: How long a command waits for the robot to reach a state (READY after a stop includes a cycle).
 DEFAULT_STATE_TIMEOUT_S = 20.0
+#: The states a robot passes through after power-up or CLEAR before it can take a command.
+BOOTING = {"BOOT", "CALIBRATE"}
 #: Volts per Present Voltage unit (0.1 V).
 DECIVOLT = 10.0
 #: Tilt fields are in 0.1 degree.
@@ -407,6 +409,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
             if active != info.crc32:
                 raise GaitToolError(f"{args.table}: CRC {info.crc32:#010x} is not the robot's active table "
                                     f"({active:#010x}); upload it first or give the active table's file")
+        controller.wait_for_state(bus, set(), args.timeout, leave=BOOTING)
         controller.command(bus, "WALK")
         _step("WALK sent; waiting for READY to reach the first key")
         state = controller.wait_for_state(bus, {"WALK"}, args.timeout, leave={"READY", "BOOT", "CALIBRATE"})
@@ -607,7 +610,7 @@ def cmd_upload(args: argparse.Namespace) -> int:
     image = _table_of(args.table, args.check)
     crc = table.table_crc32(image)
     with _link(args) as bus:
-        state = controller.state_name(controller.read_field(bus, "STATE"))
+        state = controller.wait_for_state(bus, set(), args.timeout, leave=BOOTING)
         if state not in ("READY", "SAFE"):
             raise RobotRefused(f"{args.port}: the robot is {state}; an upload needs READY or SAFE "
                                "(gaittool stop first); nothing was sent")

@@ -39,7 +39,8 @@ constexpr Command kCommands[] = {
 void print_usage(std::FILE* out) {
   std::fprintf(out,
                "usage: gaitc <command> [options]\n\n"
-               "Compiles human motion capture into gait tables for the ROBOTIS Bioloid Premium Type A.\n\n"
+               "Compiles human motion capture into gait tables for the ROBOTIS Bioloid Premium Type A.\n"
+               "gaitc --version prints the version.\n\n"
                "commands:\n");
   for (const Command& command : kCommands)
     std::fprintf(out, "  %-10.*s %.*s\n", static_cast<int>(command.name.size()), command.name.data(),
@@ -65,6 +66,10 @@ int dispatch(const std::vector<std::string>& args) {
   }
   if (args.front() == "--help" || args.front() == "-h" || args.front() == "help") {
     print_usage(stdout);
+    return gaitc::kExitOk;
+  }
+  if (args.front() == "--version") {
+    std::printf("gaitc %s\n", GAITC_VERSION);  // the top CMakeLists.txt's project(VERSION), as gaittool's
     return gaitc::kExitOk;
   }
   for (const Command& command : kCommands) {

@@ -1,0 +1,235 @@
+"""gaittool's controller-protocol commands (upload, walk, stop, fallback, clear, status, faults, telemetry)
+and ``gaittool sim``, run as a user runs them against the virtual robot on a pseudo-terminal: the
+unmodified firmware core on the POSIX board (gaitfw-posix) with the simulated servos (gait-simbus), and
+once against the physics twin (gaitc twin). Tables are written by the real gaitc."""
+
+from __future__ import annotations
+
+import csv
+import os
+import random
+import select
+import signal
+import subprocess
+import tty
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pytest
+from conftest import run_gaittool
+
+from gaittools import controller, table
+
+Run = Callable[..., subprocess.CompletedProcess[str]]
+EXIT_SILENT, EXIT_REFUSED, EXIT_ERROR = 3, 4, 2
+SIM_STARTUP_S = 30.0
+#: The stock walk's compliance and the balance signs the twin walks with (README, the digital twin).
+TWIN_OPTIONS = ["--seconds", "120", "--slope", "1:128,2:128,15:64,16:64,17:64,18:64",
+                "--balance-gains", "-16,19,58,-32"]
+
+
+def _error_line(done: subprocess.CompletedProcess[str], code: int) -> str:
+    """The one ``gaittool: error:`` line of a failed run, with the exit code ``code``."""
+    assert done.returncode == code, done
+    errors = [line for line in done.stderr.splitlines() if line.startswith("gaittool: error: ")]
+    assert len(errors) == 1 and done.stderr.splitlines()[-1] == errors[0], done.stderr
+    return errors[0]
+
+
+def _ok(done: subprocess.CompletedProcess[str]) -> str:
+    assert done.returncode == 0, done
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def stock_table(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The stock RoboPlus walk (pages 5, 6) as a table: the table the virtual robot starts with."""
+    gaitc, mtn = os.environ.get("GAITC"), os.environ.get("GAIT_STOCK_MTN")
+    if not gaitc or not mtn:
+        pytest.skip("GAITC and GAIT_STOCK_MTN are set by ctest (host build with GAIT_REFERENCE_DIR)")
+    path = tmp_path_factory.mktemp("tables") / "stock.gtbl"
+    subprocess.run([gaitc, "import-mtn", mtn, "--pages", "5,6", "-o", str(path)], check=True,
+                   capture_output=True)
+    return path
+
+
+@pytest.fixture(scope="module")
+def new_table(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A table compiled by gaitc from the built-in walk: the one the tests upload."""
+    gaitc = os.environ.get("GAITC")
+    if not gaitc:
+        pytest.skip("GAITC is set by ctest")
+    path = tmp_path_factory.mktemp("tables") / "builtin.gtbl"
+    subprocess.run([gaitc, "compile", "--motion", "builtin", "--no-check", "--no-report", "--quiet",
+                    "-o", str(path)], check=True, capture_output=True)
+    return path
+
+
+class Sim:
+    """``gaittool sim`` in a subprocess: its first line is the port."""
+
+    def __init__(self, *args: str) -> None:
+        for variable in ("GAITFW_POSIX", "GAIT_SIMBUS") if "--physics" not in args else ("GAITC",):
+            if not os.environ.get(variable):
+                pytest.skip(f"{variable} is set by ctest when the host build has the program")
+        tools = Path(__file__).resolve().parents[2] / "tools" / "gaittool"
+        self.process = subprocess.Popen([str(tools), "sim", *args], stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+        assert self.process.stdout is not None
+        ready, _, _ = select.select([self.process.stdout], [], [], SIM_STARTUP_S)
+        self.port = self.process.stdout.readline().strip() if ready else ""
+        assert self.port.startswith("/dev/"), self.process.stderr.read() if not ready else self.port
+
+    def stop(self) -> str:
+        """SIGTERM, as a user's Ctrl-C; what sim printed on stderr (the twin's summary)."""
+        self.process.send_signal(signal.SIGTERM)
+        _, err = self.process.communicate(timeout=30)
+        assert self.process.returncode == 0, err
+        return err
+
+
+@pytest.fixture
+def robot(stock_table: Path) -> Iterator[Sim]:
+    sim = Sim("--table", str(stock_table))
+    yield sim
+    sim.stop()
+
+
+def _status(port: str, *args: str) -> dict[str, str]:
+    """``gaittool status`` as {label: rest of the line}."""
+    out = _ok(run_gaittool("status", "--port", port, *args))
+    return {line.split(":", 1)[0]: line.split(":", 1)[1].strip() for line in out.splitlines()
+            if ":" in line and not line.startswith(" ")}
+
+
+@pytest.mark.parametrize("command", ["walk", "stop", "fallback", "clear", "status", "faults", "telemetry",
+                                     "upload", "sim"])
+def test_drive_commands_document_exit_codes(command: str) -> None:
+    """Every new subcommand has --help, and it documents the exit codes a script can test."""
+    out = _ok(run_gaittool(command, "--help"))
+    assert f"usage: gaittool {command}" in out and "3 the robot did not answer" in " ".join(out.split())
+
+
+def test_version_is_the_projects() -> None:
+    """--version prints the version of the top CMakeLists.txt (the one version source)."""
+    cmake = (Path(__file__).resolve().parents[2] / "CMakeLists.txt").read_text(encoding="utf-8")
+    assert f"gaittool {cmake.split('VERSION ', 2)[2].split()[0]}" in _ok(run_gaittool("--version"))
+
+
+def test_walkthrough_upload_walk_telemetry_stop(robot: Sim, new_table: Path, tmp_path: Path) -> None:
+    """The README walkthrough: an uploaded table becomes active (the robot's CRC is the file's), the robot
+    walks 3 strides of it and stops READY, and telemetry records the walk to CSV."""
+    crc = table.read_table_info(new_table).crc32
+    out = _ok(run_gaittool("upload", str(new_table), "--port", robot.port))
+    assert f"CRC {crc:#010x}" in out and "bank 1" in out
+    status = _status(robot.port, "--table", str(new_table))
+    assert status["state"] == "READY" and f"{crc:#010x}" in status["table"], status
+    telemetry = subprocess.Popen(
+        [str(Path(__file__).resolve().parents[2] / "tools" / "gaittool"), "telemetry", "--port",
+         robot.port, "--seconds", "3", "--no-plot", "--record", str(tmp_path / "t.csv")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Telemetry and walk share the port, as two clients would share the CM-530's: the SDK clients each
+    # wait for their own reply, so they take turns on the link.
+    telemetry.wait(timeout=60)
+    _ok(run_gaittool("walk", "--port", robot.port, "--strides", "3", "--table", str(new_table)))
+    status = _status(robot.port)
+    assert status["state"] == "READY" and f"{crc:#010x}" in status["table"], status
+    with open(tmp_path / "t.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) > 20 and {"time_s", "state", "gyro_x_raw", "roll_tilt_deg"} <= set(rows[0])
+
+
+def test_telemetry_records_a_walk(robot: Sim, tmp_path: Path) -> None:
+    """Telemetry samples the robot while it walks: the CSV holds WALK rows with frames rising."""
+    _ok(run_gaittool("walk", "--port", robot.port))
+    _ok(run_gaittool("telemetry", "--port", robot.port, "--seconds", "1", "--no-plot",
+                     "--record", str(tmp_path / "walk.csv")))
+    _ok(run_gaittool("stop", "--port", robot.port))
+    with open(tmp_path / "walk.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    walking = [r for r in rows if int(r["state"]) == 3]
+    assert len(walking) > 10 and int(walking[-1]["frames"]) > int(walking[0]["frames"])
+
+
+def test_fallback_is_decoded_and_clear_returns_to_ready(robot: Sim) -> None:
+    """After FALLBACK the fault log reads COMMAND in the firmware's words; CLEAR waits out the fallback
+    and brings the robot back to READY with an empty log."""
+    _ok(run_gaittool("fallback", "--port", robot.port))
+    faults = _ok(run_gaittool("faults", "--port", robot.port))
+    assert "cause:  COMMAND: the PC asked for it" in faults and "in state READY" in faults
+    _ok(run_gaittool("clear", "--port", robot.port))
+    assert _status(robot.port)["state"] == "READY"
+    assert _ok(run_gaittool("faults", "--port", robot.port)).startswith("faults: none")
+
+
+def test_interrupted_upload_keeps_the_old_table(robot: Sim, new_table: Path, stock_table: Path) -> None:
+    """A client that closes the port at a random chunk of an upload leaves the previous table active;
+    the next upload starts afresh and succeeds."""
+    image = new_table.read_bytes()
+    chunks = -(-len(image) // 64)
+    stop_at = random.Random().randrange(1, chunks)
+
+    class Closed(Exception):
+        pass
+
+    def progress(sent: int, _total: int) -> None:
+        if sent >= stop_at * 64:
+            raise Closed
+
+    with controller.open_link(robot.port) as bus, pytest.raises(Closed):
+        controller.wait_for_state(bus, {"READY"}, 20.0)  # past BOOT and CALIBRATE, as the CLI waits
+        controller.upload(bus, image, progress=progress)
+    old_crc = table.read_table_info(stock_table).crc32
+    status = _status(robot.port)
+    assert f"{old_crc:#010x}" in status["table"], (stop_at, status)
+    _ok(run_gaittool("upload", str(new_table), "--port", robot.port))
+    assert f"{table.read_table_info(new_table).crc32:#010x}" in _status(robot.port)["table"]
+
+
+def test_corrupted_table_is_refused_with_the_firmware_reason(robot: Sim, new_table: Path,
+                                                             tmp_path: Path) -> None:
+    """A table with a flipped byte is refused here before anything is sent; sent anyway (--no-check),
+    the firmware refuses it at COMMIT with its reason (a CRC mismatch) and keeps the old table."""
+    bad = tmp_path / "bad.gtbl"
+    image = bytearray(new_table.read_bytes())
+    image[100] ^= 0x01
+    bad.write_bytes(bytes(image))
+    assert "CRC-32 mismatch" in _error_line(run_gaittool("upload", str(bad), "--port", robot.port),
+                                            EXIT_ERROR)
+    line = _error_line(run_gaittool("upload", str(bad), "--port", robot.port, "--no-check"), EXIT_REFUSED)
+    assert "ERR_CRC (the CRC-32 does not match)" in line and "previous table stays active" in line
+    assert _status(robot.port)["bank"].startswith("0 (compiled-in)")
+
+
+def test_upload_while_walking_is_refused(robot: Sim, new_table: Path) -> None:
+    """An upload needs READY or SAFE: while walking nothing is sent, one line, exit 4."""
+    _ok(run_gaittool("walk", "--port", robot.port))
+    assert "the robot is WALK" in _error_line(
+        run_gaittool("upload", str(new_table), "--port", robot.port), EXIT_REFUSED)
+    _ok(run_gaittool("stop", "--port", robot.port))
+
+
+def test_a_robot_that_does_not_answer_is_exit_3() -> None:
+    """A port where nothing answers (a pseudo-terminal nobody serves) is one line and exit 3."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    try:
+        line = _error_line(run_gaittool("status", "--port", os.ttyname(slave)), EXIT_SILENT)
+        assert "did not answer" in line
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_walk_status_stop_on_the_physics_twin(stock_table: Path) -> None:
+    """The same commands drive gaitc twin (sim --physics): the stock walk walks 3 strides, stops READY,
+    and the twin reports a robot that stayed up."""
+    sim = Sim("--physics", "--table", str(stock_table), "--", *TWIN_OPTIONS)
+    try:
+        _ok(run_gaittool("walk", "--port", sim.port, "--strides", "3", "--table", str(stock_table),
+                         "--timeout", "40"))
+        status = _status(sim.port)
+        assert status["state"] == "READY", status
+    finally:
+        summary = sim.stop()
+    assert "WALK@" in summary and "the robot stayed up" in summary, summary
