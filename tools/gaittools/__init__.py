@@ -5,9 +5,12 @@ The package talks to the robot's CM-530 controller over a serial port. It is lay
 
 1. the wire: ``bootloader.BootloaderLink`` (bytes and text tokens on a pyserial port) and, for the
    servo bus, the real ``dynamixel_sdk`` package wrapped in ``dxl.Bus``;
-2. target constants: ``cm530`` (memory map, bootloader texts, baud rates, timeouts);
+2. target constants: ``cm530`` (memory map, bootloader texts, baud rates, timeouts), ``protocol`` (the
+   controller protocol's addresses, commands and codes, read from the firmware headers) and ``project``
+   (the checkout: version, header and program paths);
 3. typed command functions that take the connection first: ``bootloader.enter/load/go/flash``,
-   ``dxl.scan/read_status/sync_write_goal_positions``, ``table.read_table_info``;
+   ``dxl.scan/read_status/sync_write_goal_positions``, ``table.read_table_info``,
+   ``controller.command/read_status/upload/wait_for_state``, ``sim.VirtualRobot``;
 4. the command line: ``cli`` (``tools/gaittool``), the only place that turns ``GaitToolError`` and
    pySerial errors into messages and exit codes.
 """
