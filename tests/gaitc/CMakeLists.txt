@@ -4,6 +4,7 @@ add_executable(test_gaitc test_gaitc_cli.cpp test_gaitc_robot.cpp test_gaitc_imp
 target_link_libraries(test_gaitc PRIVATE gait_table gait_common GTest::gtest_main gait_host_warnings)
 add_dependencies(test_gaitc gaitc)
 target_compile_definitions(test_gaitc PRIVATE
+  GAIT_PROJECT_VERSION="${PROJECT_VERSION}"
   GAITC_PATH="$<TARGET_FILE:gaitc>"
   GAIT_REFERENCE_DIR="${GAIT_REFERENCE_DIR}"
   GAIT_BIOLOID_URDF="${GAIT_BIOLOID_URDF}"

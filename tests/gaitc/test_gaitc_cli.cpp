@@ -199,6 +199,13 @@ TEST(GaitcCli, HasHelpOnEverySubcommand) {
   }
 }
 
+// gaitc --version prints the project version (the top CMakeLists.txt's, which gaittool --version reads too).
+TEST(GaitcCli, VersionIsTheProjects) {
+  const GaitcRun run = gaitc({"--version"}, scratch_dir());
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_EQ(run.out, std::string("gaitc ") + GAIT_PROJECT_VERSION + "\n");
+}
+
 // The demo: the built-in walk compiles with every default into a valid table, the summary shows the
 // stride, the table size and every joint, and a second run writes the same bytes. The checks of the
 // report and of the export's support column below reuse this one filtered table.

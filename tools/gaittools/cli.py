@@ -153,6 +153,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+PROTOCOL_NOTE = (" Talks to the gait firmware at Dynamixel ID 200 on the CM-530's PC link (57600 8N1; "
+                 "firmware/CONTROL_TABLE.md) through the ROBOTIS dynamixel-sdk.")
+
+
 def _add_link_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", required=True,
                    help="the controller's PC link: the CM-530's serial device (/dev/ttyUSB0), the path "
@@ -163,20 +167,25 @@ def _add_link_options(p: argparse.ArgumentParser) -> None:
                    help="how long to wait for the robot to reach a state (default %(default)s s)")
 
 
+def _drive_parser(sub: argparse._SubParsersAction, name: str, help_text: str,  # type: ignore[type-arg]
+                  description: str) -> argparse.ArgumentParser:
+    """A controller-protocol subcommand: its parser with the link options, running ``cmd_<name>``."""
+    p = sub.add_parser(name, help=help_text, description=description + PROTOCOL_NOTE)
+    _add_link_options(p)
+    p.set_defaults(func=globals()[f"cmd_{name}"])
+    return p
+
+
 def _add_drive_commands(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """The controller-protocol commands (firmware/CONTROL_TABLE.md): ID 200 on the PC link, 57600 8N1."""
-    protocol_note = (" Talks to the gait firmware at Dynamixel ID 200 on the CM-530's PC link (57600 "
-                     "8N1; firmware/CONTROL_TABLE.md) through the ROBOTIS dynamixel-sdk.")
-    p = sub.add_parser("walk", help="start walking (WALK); with --strides, stop after N strides",
-                       description="Send WALK: READY moves to the table's first key, then walks. With "
-                                   "--strides N, wait N table periods (counted in the firmware's frames), "
-                                   "send STOP and wait for READY." + protocol_note)
-    _add_link_options(p)
+    p = _drive_parser(sub, "walk", "start walking (WALK); with --strides, stop after N strides",
+                       "Send WALK: READY moves to the table's first key, then walks. With "
+                       "--strides N, wait N table periods (counted in the firmware's frames), "
+                       "send STOP and wait for READY.")
     p.add_argument("--strides", type=int, metavar="N", help="stop after N table periods")
     p.add_argument("--table", type=Path, metavar="FILE",
                    help="the active table's file, for its period (needed with --strides; its CRC must "
                         "match the robot's)")
-    p.set_defaults(func=cmd_walk)
     for name, text, more in (
             ("stop", "stop walking (STOP) and wait for READY",
              "STOP plays on to the end of the cycle (STOPPING), then READY."),
@@ -185,53 +194,41 @@ def _add_drive_commands(sub: argparse._SubParsersAction) -> None:  # type: ignor
              "records cause COMMAND. gaittool clear brings it back."),
             ("clear", "clear the fault log (CLEAR_FAULTS) and wait for READY",
              "Waits out FALLBACK first (CLEAR is refused then), then SAFE -> BOOT -> CALIBRATE -> READY.")):
-        p = sub.add_parser(name, help=text, description=f"{text[0].upper()}{text[1:]}. {more}"
-                                                         + protocol_note)
-        _add_link_options(p)
-        p.set_defaults(func=globals()[f"cmd_{name}"])
-    p = sub.add_parser("status", help="show the robot's state, table, bank, battery, gyro and servos",
-                       description="Show the controller's state, active table (name when --table "
-                                   "matches its CRC), bank, battery, gyro and what it knows of the servos "
-                                   "(the control table has no per-servo fields: replies, last voltage, "
-                                   "the fault log's servo)." + protocol_note)
-    _add_link_options(p)
+        _drive_parser(sub, name, text, f"{text[0].upper()}{text[1:]}. {more}")
+    p = _drive_parser(sub, "status", "show the robot's state, table, bank, battery, gyro and servos",
+                       "Show the controller's state, active table (name when --table "
+                       "matches its CRC), bank, battery, gyro and what it knows of the servos "
+                       "(the control table has no per-servo fields: replies, last voltage, "
+                       "the fault log's servo).")
     p.add_argument("--table", type=Path, action="append", default=[], metavar="FILE",
                    help="a table file whose name to show when its CRC is the active one (repeatable)")
-    p.set_defaults(func=cmd_status)
-    p = sub.add_parser("faults", help="show the fault log in words",
-                       description="Show the fault log (every fallback cause since the last clear, the "
-                                   "first one's tick, state and servo), decoded with the firmware's own "
-                                   "descriptions." + protocol_note)
-    _add_link_options(p)
-    p.set_defaults(func=cmd_faults)
-    p = sub.add_parser("telemetry", help="poll state, gyro and tilt; plot live and/or record CSV",
-                       description="Poll the status part of the control table (one READ per sample, as "
-                                   "fast as the link allows: about 25 Hz at 57600 baud) for --seconds: "
-                                   "state, ticks, frames, gyro raw and tilt, battery, servo voltage, fault "
-                                   "causes. The control table has no per-joint goal or present positions, "
-                                   "so none are recorded. A live matplotlib plot when there is a display "
-                                   "(unless --no-plot); --record FILE.csv for later plotting."
-                                   + protocol_note)
-    _add_link_options(p)
+    _drive_parser(sub, "faults", "show the fault log in words",
+                  "Show the fault log (every fallback cause since the last clear, the "
+                  "first one's tick, state and servo), decoded with the firmware's own "
+                  "descriptions.")
+    p = _drive_parser(sub, "telemetry", "poll state, gyro and tilt; plot live and/or record CSV",
+                       "Poll the status part of the control table (one READ per sample, as "
+                       "fast as the link allows: about 25 Hz at 57600 baud) for --seconds: "
+                       "state, ticks, frames, gyro raw and tilt, battery, servo voltage, fault "
+                       "causes. The control table has no per-joint goal or present positions, "
+                       "so none are recorded. A live matplotlib plot when there is a display "
+                       "(unless --no-plot); --record FILE.csv for later plotting.")
     p.add_argument("--seconds", type=_positive_float, default=10.0, metavar="N",
                    help="how long to record (default %(default)s)")
     p.add_argument("--record", type=Path, metavar="FILE.csv", help="write every sample to a CSV file")
     p.add_argument("--no-plot", dest="plot", action="store_false", help="no live plot")
-    p.set_defaults(func=cmd_telemetry)
-    p = sub.add_parser("upload", help="put a gait table on the robot (BEGIN, chunks, COMMIT)",
-                       description="Upload TABLE with the protocol's upload commands: UPLOAD_BEGIN, the "
-                                   "image in 64-byte chunks in order, UPLOAD_COMMIT. The firmware verifies "
-                                   "the table (CRC included) and makes it active; on any failure the "
-                                   "previous table stays active and gaittool says why. Chunks carry no "
-                                   "offset today (issue 15 adds them): a chunk whose reply is lost is "
-                                   "sent again only when UPLOAD_BYTES shows it did not land. The robot "
-                                   "must be READY or SAFE." + protocol_note)
+    p = _drive_parser(sub, "upload", "put a gait table on the robot (BEGIN, chunks, COMMIT)",
+                       "Upload TABLE with the protocol's upload commands: UPLOAD_BEGIN, the "
+                       "image in 64-byte chunks in order, UPLOAD_COMMIT. The firmware verifies "
+                       "the table (CRC included) and makes it active; on any failure the "
+                       "previous table stays active and gaittool says why. Chunks carry no "
+                       "offset today (issue 15 adds them): a chunk whose reply is lost is "
+                       "sent again only when UPLOAD_BYTES shows it did not land. The robot "
+                       "must be READY or SAFE.")
     p.add_argument("table", type=Path, metavar="TABLE", help="gait table written by gaitc compile")
-    _add_link_options(p)
     p.add_argument("--no-check", dest="check", action="store_false",
                    help="send the file even when its header or CRC is wrong here, to let the firmware "
                         "judge it")
-    p.set_defaults(func=cmd_upload)
     p = sub.add_parser("sim", help="start a virtual robot and print its port",
                        description="Start a virtual robot and print the path of its PC link (a "
                                    "pseudo-terminal) as the first line; every command above, and an "
@@ -437,16 +434,16 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
 
 def cmd_stop(args: argparse.Namespace) -> int:
-    """``gaittool stop``: STOP, then wait for READY."""
+    """``gaittool stop``: STOP, then wait for READY (STOPPING plays on to the end of the cycle)."""
     with _link(args) as bus:
         controller.command(bus, "STOP")
-        controller.wait_for_state(bus, {"READY"}, args.timeout)
-    _say(f"stop: {args.port} is READY")
+        state = controller.wait_for_state(bus, {"READY"}, args.timeout)
+    _say(f"stop: {args.port} is {state}")
     return EXIT_OK
 
 
 def cmd_fallback(args: argparse.Namespace) -> int:
-    """``gaittool fallback``: FALLBACK now."""
+    """``gaittool fallback``: FALLBACK now; the robot is on its way to SAFE when this returns."""
     with _link(args) as bus:
         controller.command(bus, "FALLBACK")
         state = controller.state_name(controller.read_field(bus, "STATE"))
@@ -574,34 +571,45 @@ class _LivePlot:
 
 
 def cmd_telemetry(args: argparse.Namespace) -> int:
-    """``gaittool telemetry``: poll the status fields for --seconds; plot and/or record CSV."""
+    """``gaittool telemetry``: poll the status fields for --seconds (Ctrl-C ends it early and keeps what
+    was recorded); plot and/or record CSV, a row as each sample comes."""
     plot = _LivePlot() if args.plot and (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
         else None
     rows: list[dict[str, float]] = []
-    with _link(args) as bus:
-        start = time.monotonic()
-        while time.monotonic() - start < args.seconds:
-            s = controller.read_status(bus)
-            row: dict[str, float] = {"time_s": round(time.monotonic() - start, 4)}
-            for name, field, scale in TELEMETRY_COLUMNS:
-                row[name] = s[field] / scale if scale else s[field]
-            rows.append(row)
-            if plot:
-                plot.update(rows)
-            _step(" ".join(f"{k}={v}" for k, v in row.items()))
-    if args.record:
-        with open(args.record, "w", newline="", encoding="utf-8") as out:
-            writer = csv.DictWriter(out, fieldnames=["time_s", *(c[0] for c in TELEMETRY_COLUMNS)])
+    record = open(args.record, "w", newline="", encoding="utf-8") if args.record else None
+    writer = csv.DictWriter(record, fieldnames=["time_s", *(c[0] for c in TELEMETRY_COLUMNS)]) \
+        if record else None
+    interrupted = False
+    try:
+        if writer:
             writer.writeheader()
-            writer.writerows(rows)
-    rate = len(rows) / args.seconds
-    states = []
+        with _link(args) as bus:
+            start = time.monotonic()
+            while time.monotonic() - start < args.seconds:
+                s = controller.read_status(bus)
+                row: dict[str, float] = {"time_s": round(time.monotonic() - start, 4)}
+                for name, field, scale in TELEMETRY_COLUMNS:
+                    row[name] = s[field] / scale if scale else s[field]
+                rows.append(row)
+                if writer:
+                    writer.writerow(row)
+                if plot:
+                    plot.update(rows)
+                _step(" ".join(f"{k}={v}" for k, v in row.items()))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if record:
+            record.close()
+    elapsed = rows[-1]["time_s"] if rows else 0.0
+    states: list[str] = []
     for r in rows:
         name = controller.state_name(int(r["state"]))
         if not states or states[-1] != name:
             states.append(name)
-    _say(f"telemetry: {len(rows)} samples in {args.seconds:g} s ({rate:.0f} Hz), states "
-         f"{' -> '.join(states)}" + (f"; recorded to {args.record}" if args.record else ""))
+    _say(f"telemetry: {len(rows)} samples in {elapsed:.1f} s ({len(rows) / max(elapsed, 1e-9):.0f} Hz), "
+         f"states {' -> '.join(states) or 'none'}" + (f"; recorded to {args.record}" if args.record else "")
+         + ("; stopped by Ctrl-C" if interrupted else ""))
     return EXIT_OK
 
 
@@ -683,3 +691,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # stdout went away (gaittool status | head): not an error of the command.
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (the interpreter flushes it at exit)
+        return EXIT_OK
