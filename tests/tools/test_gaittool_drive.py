@@ -118,25 +118,23 @@ def test_version_is_the_projects() -> None:
 
 def test_walkthrough_upload_walk_telemetry_stop(robot: Sim, new_table: Path, tmp_path: Path) -> None:
     """The README walkthrough: an uploaded table becomes active (the robot's CRC is the file's), the robot
-    walks 3 strides of it and stops READY, and telemetry records the walk to CSV."""
-    crc = table.read_table_info(new_table).crc32
+    walks 3 strides of it, recorded (walk --record, telemetry's columns), and stops READY with that CRC."""
+    info = table.read_table_info(new_table)
     out = _ok(run_gaittool("upload", str(new_table), "--port", robot.port))
-    assert f"CRC {crc:#010x}" in out and "bank 1" in out
+    assert f"CRC {info.crc32:#010x}" in out and "bank 1" in out
     status = _status(robot.port, "--table", str(new_table))
-    assert status["state"] == "READY" and f"{crc:#010x}" in status["table"], status
-    telemetry = subprocess.Popen(
-        [str(Path(__file__).resolve().parents[2] / "tools" / "gaittool"), "telemetry", "--port",
-         robot.port, "--seconds", "3", "--no-plot", "--record", str(tmp_path / "t.csv")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    # Telemetry and walk share the port, as two clients would share the CM-530's: the SDK clients each
-    # wait for their own reply, so they take turns on the link.
-    telemetry.wait(timeout=60)
-    _ok(run_gaittool("walk", "--port", robot.port, "--strides", "3", "--table", str(new_table)))
+    assert status["state"] == "READY" and f"{info.crc32:#010x} {info.name}" in status["table"], status
+    record = tmp_path / "walk.csv"
+    _ok(run_gaittool("walk", "--port", robot.port, "--strides", "3", "--table", str(new_table),
+                     "--record", str(record)))
     status = _status(robot.port)
-    assert status["state"] == "READY" and f"{crc:#010x}" in status["table"], status
-    with open(tmp_path / "t.csv", newline="", encoding="utf-8") as f:
+    assert status["state"] == "READY" and f"{info.crc32:#010x}" in status["table"], status
+    with open(record, newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) > 20 and {"time_s", "state", "gyro_x_raw", "roll_tilt_deg"} <= set(rows[0])
+    walking = [r for r in rows if int(r["state"]) == 3]
+    period_frames = info.duration_us // info.tick_us
+    assert int(walking[-1]["frames"]) - int(walking[0]["frames"]) >= 3 * period_frames - 2, rows[-1]
+    assert int(rows[-1]["state"]) == 2  # READY after the stop, recorded too
 
 
 def test_telemetry_records_a_walk(robot: Sim, tmp_path: Path) -> None:

@@ -186,6 +186,8 @@ def _add_drive_commands(sub: argparse._SubParsersAction) -> None:  # type: ignor
     p.add_argument("--table", type=Path, metavar="FILE",
                    help="the active table's file, for its period (needed with --strides; its CRC must "
                         "match the robot's)")
+    p.add_argument("--record", type=Path, metavar="FILE.csv",
+                   help="with --strides, record the walk as gaittool telemetry does (same columns)")
     for name, text, more in (
             ("stop", "stop walking (STOP) and wait for READY",
              "STOP plays on to the end of the cycle (STOPPING), then READY."),
@@ -394,6 +396,8 @@ def _table_of(path: Path, check: bool = True) -> bytes:
 def cmd_walk(args: argparse.Namespace) -> int:
     """``gaittool walk``: WALK, and with --strides N, STOP after N table periods."""
     period_frames = 0
+    if args.record and args.strides is None:
+        raise GaitToolError("--record goes with --strides (gaittool telemetry records an open-ended walk)")
     if args.strides is not None:
         if args.strides <= 0 or args.table is None:
             raise GaitToolError("--strides N needs N > 0 and --table FILE (the active table, for its "
@@ -416,10 +420,12 @@ def cmd_walk(args: argparse.Namespace) -> int:
         if args.strides is None:
             _say(f"walk: {args.port} is walking; gaittool stop stops it")
             return EXIT_OK
+        recorder = _Recorder(args.record)
         start = controller.read_field(bus, "FRAMES")
         target = start + args.strides * period_frames
         while True:
             s = controller.read_status(bus)
+            recorder.add(s)
             if controller.state_name(s["STATE"]) != "WALK":
                 raise RobotRefused(f"{args.port}: the robot left WALK for {controller.state_name(s['STATE'])} "
                                    f"after {(s['FRAMES'] - start) / period_frames:.1f} strides; gaittool "
@@ -428,8 +434,15 @@ def cmd_walk(args: argparse.Namespace) -> int:
                 break
             time.sleep(controller.POLL_S)
         controller.command(bus, "STOP")
-        controller.wait_for_state(bus, {"READY"}, args.timeout)
-    _say(f"walk: {args.strides} strides on {args.port}, stopped, READY")
+        deadline = time.monotonic() + args.timeout  # STOPPING plays on to the end of the cycle
+        while controller.state_name(int(recorder.add(controller.read_status(bus))["state"])) != "READY":
+            if time.monotonic() > deadline:
+                raise RobotRefused(f"{args.port}: the robot did not reach READY after STOP; gaittool status "
+                                   "says why")
+            time.sleep(controller.POLL_S)
+    recorder.close()
+    _say(f"walk: {args.strides} strides on {args.port}, stopped, READY"
+         + (f"; {recorder.summary()}" if args.record else ""))
     return EXIT_OK
 
 
@@ -570,46 +583,66 @@ class _LivePlot:
         self.plt.pause(0.001)
 
 
+class _Recorder:
+    """Telemetry rows from status reads: kept for the plot and the summary, and written to a CSV file
+    (when given) as each comes, so that an interrupted recording keeps what it has."""
+
+    def __init__(self, path: Optional[Path]) -> None:
+        self.path = path
+        self.rows: list[dict[str, float]] = []
+        self.start = time.monotonic()
+        self._file = open(path, "w", newline="", encoding="utf-8") if path else None
+        self._writer = csv.DictWriter(self._file, fieldnames=["time_s", *(c[0] for c in TELEMETRY_COLUMNS)]) \
+            if self._file else None
+        if self._writer:
+            self._writer.writeheader()
+
+    def add(self, s: dict[str, int]) -> dict[str, float]:
+        """One row from a ``controller.read_status`` result."""
+        row: dict[str, float] = {"time_s": round(time.monotonic() - self.start, 4)}
+        for name, field, scale in TELEMETRY_COLUMNS:
+            row[name] = s[field] / scale if scale else s[field]
+        self.rows.append(row)
+        if self._writer:
+            self._writer.writerow(row)
+        return row
+
+    def close(self) -> None:
+        if self._file:
+            self._file.close()
+
+    def summary(self) -> str:
+        """``N samples in T s (R Hz), states A -> B``."""
+        elapsed = self.rows[-1]["time_s"] if self.rows else 0.0
+        states: list[str] = []
+        for r in self.rows:
+            name = controller.state_name(int(r["state"]))
+            if not states or states[-1] != name:
+                states.append(name)
+        return (f"{len(self.rows)} samples in {elapsed:.1f} s ({len(self.rows) / max(elapsed, 1e-9):.0f} Hz), "
+                f"states {' -> '.join(states) or 'none'}" + (f"; recorded to {self.path}" if self.path else ""))
+
+
 def cmd_telemetry(args: argparse.Namespace) -> int:
     """``gaittool telemetry``: poll the status fields for --seconds (Ctrl-C ends it early and keeps what
-    was recorded); plot and/or record CSV, a row as each sample comes."""
+    was recorded); plot and/or record CSV."""
     plot = _LivePlot() if args.plot and (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
         else None
-    rows: list[dict[str, float]] = []
-    record = open(args.record, "w", newline="", encoding="utf-8") if args.record else None
-    writer = csv.DictWriter(record, fieldnames=["time_s", *(c[0] for c in TELEMETRY_COLUMNS)]) \
-        if record else None
+    recorder = _Recorder(args.record)
     interrupted = False
     try:
-        if writer:
-            writer.writeheader()
         with _link(args) as bus:
-            start = time.monotonic()
-            while time.monotonic() - start < args.seconds:
-                s = controller.read_status(bus)
-                row: dict[str, float] = {"time_s": round(time.monotonic() - start, 4)}
-                for name, field, scale in TELEMETRY_COLUMNS:
-                    row[name] = s[field] / scale if scale else s[field]
-                rows.append(row)
-                if writer:
-                    writer.writerow(row)
+            recorder.start = time.monotonic()
+            while time.monotonic() - recorder.start < args.seconds:
+                row = recorder.add(controller.read_status(bus))
                 if plot:
-                    plot.update(rows)
+                    plot.update(recorder.rows)
                 _step(" ".join(f"{k}={v}" for k, v in row.items()))
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        if record:
-            record.close()
-    elapsed = rows[-1]["time_s"] if rows else 0.0
-    states: list[str] = []
-    for r in rows:
-        name = controller.state_name(int(r["state"]))
-        if not states or states[-1] != name:
-            states.append(name)
-    _say(f"telemetry: {len(rows)} samples in {elapsed:.1f} s ({len(rows) / max(elapsed, 1e-9):.0f} Hz), "
-         f"states {' -> '.join(states) or 'none'}" + (f"; recorded to {args.record}" if args.record else "")
-         + ("; stopped by Ctrl-C" if interrupted else ""))
+        recorder.close()
+    _say(f"telemetry: {recorder.summary()}" + ("; stopped by Ctrl-C" if interrupted else ""))
     return EXIT_OK
 
 
