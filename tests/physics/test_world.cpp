@@ -94,3 +94,23 @@ TEST(PhysicsWorld, EveryJointsDriveTurnsItAtItsTargetVelocity) {
 }
 
 }  // namespace
+namespace {
+
+// The contact rows that step() builds with the description's mass matrix (M⁻¹ Jᵀ) are Bullet's own
+// (convertMultiBodyContact: Jacobians, responses, rhs, limits, warm start) for random poses, tilted
+// or not, over a few steps of settling and rocking on the floor.
+TEST(PhysicsWorld, ContactRowsAreBulletsOwn) {
+  const auto& robot = physics_test::bioloid();
+  World world(robot, WorldParameters{});
+  std::mt19937 random(13);
+  std::uniform_real_distribution<double> angle(-0.4, 0.4);
+  for (int trial = 0; trial < 6; ++trial) {
+    Eigen::VectorXd q(world.joint_count());
+    for (int j = 0; j < q.size(); ++j) q[j] = trial == 0 ? 0.0 : angle(random);
+    world.place_standing(q);
+    if (trial % 2 == 1) world.tilt(0.3 * angle(random), 0.3 * angle(random));
+    EXPECT_LT(world.contact_row_error(40), 1e-12) << "trial " << trial;
+  }
+}
+
+}  // namespace

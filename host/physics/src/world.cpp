@@ -121,7 +121,7 @@ class DriveConstraint final : public btMultiBodyJointMotor {
     if (!drive.engaged || drive.damping_nm_s_per_rad <= 0.0) return;
     const int dofs = m_bodyA->getNumDofs() + 6;
     const int dof = 6 + m_bodyA->getLink(m_linkA).m_dofOffset;
-    const double* column = response_.col(m_linkA).data();
+    const double* column = response_.col(dof).data();
     const double response = column[dof];  // J M^-1 J^T
     if (response <= 0.0) return;  // a joint the solver cannot move (never on a tree)
 
@@ -169,32 +169,380 @@ class DriveConstraint final : public btMultiBodyJointMotor {
   const Eigen::MatrixXd& response_;
 };
 
-// The velocity response of the multibody to a unit impulse on each joint, in Bullet's velocity
+// The velocity response of the multibody to a unit generalised impulse, in Bullet's velocity
 // coordinates (base angular velocity in the world, base centre-of-mass velocity in the world, joint
-// rates): the joints' columns of Bullet's inverse mass matrix. Computed from the description's mass
-// matrix (dynamics::crba, in the base frame at the base origin), which is Bullet's in other
-// coordinates: with v_bullet = T v_ours, M_bullet⁻¹ e_j = T M_ours⁻¹ e_j for a joint's unit vector e_j.
-struct DriveResponse {
+// rates): Bullet's inverse mass matrix. Computed from the description's mass matrix (dynamics::crba, in
+// the base frame at the base origin), which is Bullet's in other coordinates: with v_bullet = T v_ours
+// (and so f_ours = Tᵀ f_bullet), M_bullet⁻¹ = T M_ours⁻¹ Tᵀ. A joint's column (Tᵀ e_j = e_j) is a drive
+// row's response; a contact row's response is M_bullet⁻¹ Jᵀ.
+struct MassResponse {
   Eigen::LLT<Eigen::MatrixXd> factor;
-  Eigen::MatrixXd ours;     // M_ours⁻¹ columns of the joints
-  Eigen::MatrixXd bullet;   // the same in Bullet's coordinates, one column per joint
+  Eigen::MatrixXd ours;     // M_ours⁻¹
+  Eigen::MatrixXd bullet;   // M_bullet⁻¹
 
-  explicit DriveResponse(int nv) : factor(nv), ours(nv, nv - 6), bullet(nv, nv - 6) {}
+  explicit MassResponse(int nv) : factor(nv), ours(nv, nv), bullet(nv, nv) {}
 
   void update(const dynamics::Model& model, dynamics::Data& data, const Eigen::VectorXd& q,
               const Eigen::Matrix3d& base_rotation, const Eigen::Vector3d& base_com) {
     factor.compute(dynamics::crba(model, data, q));
-    ours.setZero();
-    ours.bottomRows(ours.cols()).setIdentity();
+    ours.setIdentity();
     factor.solveInPlace(ours);
-    for (Eigen::Index j = 0; j < ours.cols(); ++j) {
-      const Eigen::Vector3d linear = ours.col(j).head<3>();
-      const Eigen::Vector3d angular = ours.col(j).segment<3>(3);
-      bullet.col(j).head<3>() = base_rotation * angular;
-      bullet.col(j).segment<3>(3) = base_rotation * (linear + angular.cross(base_com));
-      bullet.col(j).tail(ours.cols()) = ours.col(j).tail(ours.cols());
+    // T on the left of every column of M_ours⁻¹, then (M_ours⁻¹ symmetric) on the left of every column
+    // of the transpose: T M_ours⁻¹ Tᵀ.
+    const auto to_bullet = [&](Eigen::MatrixXd& m) {
+      for (Eigen::Index j = 0; j < m.cols(); ++j) {
+        const Eigen::Vector3d linear = m.col(j).head<3>();
+        const Eigen::Vector3d angular = m.col(j).segment<3>(3);
+        m.col(j).head<3>() = base_rotation * angular;
+        m.col(j).segment<3>(3) = base_rotation * (linear + angular.cross(base_com));
+      }
+    };
+    bullet = ours;
+    to_bullet(bullet);
+    bullet.transposeInPlace();
+    to_bullet(bullet);
+  }
+};
+
+// Bullet's multibody solver with the contact rows' velocity response to a unit impulse (M⁻¹ Jᵀ) taken
+// from MassResponse instead of one articulated-body pass per row (calcAccelerationDeltasMultiDof, the
+// largest cost of a step with both feet down). Everything else of a row is Bullet's: its Jacobian
+// (fillContactJacobianMultiDof), and the row filled as Bullet 3.24's convertMultiBodyContact and
+// setupMultiBodyContactConstraint fill it for what this world uses — a multibody box on the static floor,
+// no per-point CFM/ERP, stiffness or friction anchors, no rolling or spinning friction, no anisotropic
+// friction, friction directions from btPlaneSpace1 (no caching). A manifold with anything else goes to
+// Bullet's own conversion. With check_ set, every converted manifold is also converted by Bullet and the
+// two row sets compared (check_error_); Bullet's copy is then discarded.
+class ContactSolver final : public btMultiBodyConstraintSolver {
+ public:
+  explicit ContactSolver(const Eigen::MatrixXd& response) : response_(response) {}
+
+  bool check_ = false;
+  double check_error_ = 0.0;
+  int check_rows_ = 0;
+
+ protected:
+  void convertContacts(btPersistentManifold** manifolds, int count, const btContactSolverInfo& info) override {
+    for (int i = 0; i < count; ++i) {
+      btPersistentManifold* manifold = manifolds[i];
+      if (!ours_can_convert(*manifold, info)) {
+        if (btMultiBodyLinkCollider::upcast(manifold->getBody0()) == nullptr &&
+            btMultiBodyLinkCollider::upcast(manifold->getBody1()) == nullptr)
+          convertContact(manifold, info);
+        else
+          convertMultiBodyContact(manifold, info);
+        continue;
+      }
+      if (!check_) {
+        convert(*manifold, info);
+        continue;
+      }
+      const int normals = m_multiBodyNormalContactConstraints.size();
+      const int frictions = m_multiBodyFrictionContactConstraints.size();
+      convert(*manifold, info);
+      compare_with_bullet(manifold, info, normals, frictions);
+    }
+    // The joint constraints (drives, stops) and their warm start, as Bullet converts them.
+    btMultiBodyConstraintSolver::convertContacts(manifolds, 0, info);
+  }
+
+ private:
+  static bool is_static_floor(const btSolverBody& body) {
+    const btRigidBody* rb = body.m_originalBody;
+    return rb == nullptr || (rb->getInvMass() == 0.0 && rb->getLinearVelocity().isZero() &&
+                             rb->getAngularVelocity().isZero() && rb->getTotalForce().isZero() &&
+                             rb->getTotalTorque().isZero());
+  }
+
+  bool ours_can_convert(const btPersistentManifold& manifold, const btContactSolverInfo& info) const {
+    const auto* a = btMultiBodyLinkCollider::upcast(manifold.getBody0());
+    const auto* b = btMultiBodyLinkCollider::upcast(manifold.getBody1());
+    if ((a == nullptr) == (b == nullptr)) return false;  // exactly one multibody side
+    const btCollisionObject* other = a != nullptr ? manifold.getBody1() : manifold.getBody0();
+    const btRigidBody* rb = btRigidBody::upcast(other);
+    if (rb == nullptr || rb->getInvMass() != 0.0 || !rb->getLinearVelocity().isZero() ||
+        !rb->getAngularVelocity().isZero())
+      return false;
+    if (manifold.getBody0()->hasAnisotropicFriction(btCollisionObject::CF_ANISOTROPIC_FRICTION) ||
+        manifold.getBody1()->hasAnisotropicFriction(btCollisionObject::CF_ANISOTROPIC_FRICTION))
+      return false;
+    if (info.m_solverMode & SOLVER_ENABLE_FRICTION_DIRECTION_CACHING) return false;
+    constexpr int kUnhandled = BT_CONTACT_FLAG_HAS_CONTACT_CFM | BT_CONTACT_FLAG_HAS_CONTACT_ERP |
+                               BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING | BT_CONTACT_FLAG_FRICTION_ANCHOR;
+    for (int p = 0; p < manifold.getNumContacts(); ++p) {
+      const btManifoldPoint& cp = manifold.getContactPoint(p);
+      if ((cp.m_contactPointFlags & kUnhandled) != 0 || cp.m_combinedRollingFriction > 0 ||
+          cp.m_combinedSpinningFriction > 0)
+        return false;
+    }
+    return true;
+  }
+
+  // One manifold's rows, in Bullet's order: per point within the processing threshold a normal row, then
+  // its friction rows along btPlaneSpace1's directions.
+  void convert(btPersistentManifold& manifold, const btContactSolverInfo& info) {
+    auto* object0 = const_cast<btCollisionObject*>(manifold.getBody0());
+    auto* object1 = const_cast<btCollisionObject*>(manifold.getBody1());
+    const auto* collider0 = btMultiBodyLinkCollider::upcast(object0);
+    const auto* collider1 = btMultiBodyLinkCollider::upcast(object1);
+    const int solver_body0 = collider0 != nullptr ? -1 : getOrInitSolverBody(*object0, info.m_timeStep);
+    const int solver_body1 = collider1 != nullptr ? -1 : getOrInitSolverBody(*object1, info.m_timeStep);
+    // The floor's solver body contributes nothing to a row (no inverse mass, no velocity); otherwise
+    // Bullet's own conversion.
+    if ((solver_body0 >= 0 && !is_static_floor(m_tmpSolverBodyPool[solver_body0])) ||
+        (solver_body1 >= 0 && !is_static_floor(m_tmpSolverBodyPool[solver_body1]))) {
+      convertMultiBodyContact(&manifold, info);
+      return;
+    }
+    const auto start_row = [&](btMultiBodySolverConstraint& row, btManifoldPoint& cp) {
+      row.m_orgConstraint = nullptr;
+      row.m_orgDofIndex = -1;
+      row.m_solverBodyIdA = solver_body0;
+      row.m_solverBodyIdB = solver_body1;
+      row.m_multiBodyA = collider0 != nullptr ? collider0->m_multiBody : nullptr;
+      if (collider0 != nullptr) row.m_linkA = collider0->m_link;
+      row.m_multiBodyB = collider1 != nullptr ? collider1->m_multiBody : nullptr;
+      if (collider1 != nullptr) row.m_linkB = collider1->m_link;
+      row.m_originalContactPoint = &cp;
+    };
+    const bool two_directions = (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) != 0;
+    for (int p = 0; p < manifold.getNumContacts(); ++p) {
+      btManifoldPoint& cp = manifold.getContactPoint(p);
+      if (cp.getDistance() > manifold.getContactProcessingThreshold()) {
+        cp.m_appliedImpulse = 0;  // no warm start from a point out of reach
+        cp.m_prevRHS = 0;
+        continue;
+      }
+      const int normal_index = m_multiBodyNormalContactConstraints.size();
+      btMultiBodySolverConstraint& normal = m_multiBodyNormalContactConstraints.expandNonInitializing();
+      start_row(normal, cp);
+      fill_row(normal, cp.m_normalWorldOnB, cp, info, false);
+      normal.m_frictionIndex = m_multiBodyFrictionContactConstraints.size();
+
+      btPlaneSpace1(cp.m_normalWorldOnB, cp.m_lateralFrictionDir1, cp.m_lateralFrictionDir2);
+      cp.m_lateralFrictionDir1.normalize();
+      cp.m_lateralFrictionDir2.normalize();
+      for (int d = 0; d < (two_directions ? 2 : 1); ++d) {
+        btMultiBodySolverConstraint& friction = m_multiBodyFrictionContactConstraints.expandNonInitializing();
+        friction.m_frictionIndex = normal_index;
+        start_row(friction, cp);
+        fill_row(friction, d == 0 ? cp.m_lateralFrictionDir1 : cp.m_lateralFrictionDir2, cp, info, true);
+      }
+      if (two_directions && (info.m_solverMode & SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION))
+        cp.m_contactPointFlags |= BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED;
     }
   }
+
+  // The multibody side of a row: its slot in the solver's arrays, Bullet's Jacobian, our response.
+  // Returns the offset of the row's Jacobian.
+  int fill_multibody_side(btMultiBody* body, int link, const btVector3& point, const btVector3& direction,
+                          int& delta_velocity_index) {
+    const int dofs = body->getNumDofs() + 6;
+    delta_velocity_index = body->getCompanionId();
+    if (delta_velocity_index < 0) {
+      delta_velocity_index = m_data.m_deltaVelocities.size();
+      body->setCompanionId(delta_velocity_index);
+      m_data.m_deltaVelocities.resize(m_data.m_deltaVelocities.size() + dofs);
+    }
+    const int jac = m_data.m_jacobians.size();
+    m_data.m_jacobians.resize(jac + dofs);
+    m_data.m_deltaVelocitiesUnitImpulse.resize(jac + dofs);
+    body->fillContactJacobianMultiDof(link, point, direction, &m_data.m_jacobians[jac], m_data.scratch_r,
+                                      m_data.scratch_v, m_data.scratch_m);
+    Eigen::Map<const Eigen::VectorXd> j(&m_data.m_jacobians[jac], dofs);
+    Eigen::Map<Eigen::VectorXd>(&m_data.m_deltaVelocitiesUnitImpulse[jac], dofs).noalias() = response_ * j;
+    return jac;
+  }
+
+  void fill_row(btMultiBodySolverConstraint& row, const btVector3& normal, btManifoldPoint& cp,
+                const btContactSolverInfo& info, bool friction) {
+    btMultiBody* body_a = row.m_multiBodyA;
+    btMultiBody* body_b = row.m_multiBodyB;
+    const btVector3& point_a = cp.getPositionWorldOnA();
+    const btVector3& point_b = cp.getPositionWorldOnB();
+    const double relaxation = info.m_sor;
+    const double cfm = (friction ? info.m_frictionCFM : info.m_globalCfm) / info.m_timeStep;
+    const double erp = friction ? info.m_frictionERP : info.m_erp2;
+
+    int dofs_a = 0, dofs_b = 0;
+    double denominator_a = 0.0, denominator_b = 0.0, relative_velocity = 0.0;
+    const btVector3 zero(0, 0, 0);
+    if (body_a != nullptr) {
+      const btVector3 origin = row.m_linkA < 0 ? body_a->getBasePos()
+                                               : body_a->getLink(row.m_linkA).m_cachedWorldTransform.getOrigin();
+      dofs_a = body_a->getNumDofs() + 6;
+      row.m_jacAindex = fill_multibody_side(body_a, row.m_linkA, point_a, normal, row.m_deltaVelAindex);
+      row.m_relpos1CrossNormal = (point_a - origin).cross(normal);
+      row.m_contactNormal1 = normal;
+    } else {
+      const btVector3 origin = m_tmpSolverBodyPool[row.m_solverBodyIdA].getWorldTransform().getOrigin();
+      row.m_relpos1CrossNormal = (point_a - origin).cross(normal);
+      row.m_contactNormal1 = normal;
+      row.m_angularComponentA = zero;  // the static floor
+    }
+    if (body_b != nullptr) {
+      const btVector3 origin = row.m_linkB < 0 ? body_b->getBasePos()
+                                               : body_b->getLink(row.m_linkB).m_cachedWorldTransform.getOrigin();
+      dofs_b = body_b->getNumDofs() + 6;
+      row.m_jacBindex = fill_multibody_side(body_b, row.m_linkB, point_b, -normal, row.m_deltaVelBindex);
+      row.m_relpos2CrossNormal = -(point_b - origin).cross(normal);
+      row.m_contactNormal2 = -normal;
+    } else {
+      const btVector3 origin = m_tmpSolverBodyPool[row.m_solverBodyIdB].getWorldTransform().getOrigin();
+      row.m_relpos2CrossNormal = -(point_b - origin).cross(normal);
+      row.m_contactNormal2 = -normal;
+      row.m_angularComponentB = zero;
+    }
+    if (body_a != nullptr) {
+      const double* jac = &m_data.m_jacobians[row.m_jacAindex];
+      const double* delta = &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
+      for (int i = 0; i < dofs_a; ++i) denominator_a += jac[i] * delta[i];
+    }
+    if (body_b != nullptr) {
+      const double* jac = &m_data.m_jacobians[row.m_jacBindex];
+      const double* delta = &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacBindex];
+      for (int i = 0; i < dofs_b; ++i) denominator_b += jac[i] * delta[i];
+    }
+    const double d = denominator_a + denominator_b + cfm;
+    row.m_jacDiagABInv = d > SIMD_EPSILON ? relaxation / d : 0.0;
+
+    if (body_a != nullptr) {
+      const double* jac = &m_data.m_jacobians[row.m_jacAindex];
+      for (int i = 0; i < dofs_a; ++i) relative_velocity += body_a->getVelocityVector()[i] * jac[i];
+    }
+    if (body_b != nullptr) {
+      const double* jac = &m_data.m_jacobians[row.m_jacBindex];
+      for (int i = 0; i < dofs_b; ++i) relative_velocity += body_b->getVelocityVector()[i] * jac[i];
+    }
+    row.m_friction = cp.m_combinedFriction;
+    double restitution = 0.0;
+    if (!friction) {
+      restitution = restitutionCurve(relative_velocity, cp.m_combinedRestitution, info.m_restitutionVelocityThreshold);
+      if (restitution <= 0.0) restitution = 0.0;
+    }
+    // The rhs: the velocity error plus the share erp of the penetration (a gap closes within the step).
+    const double distance = friction ? 0.0 : cp.getDistance() + info.m_linearSlop;
+    double positional_error = 0.0;
+    double velocity_error = restitution - relative_velocity;
+    if (friction)
+      positional_error = -distance * erp / info.m_timeStep;
+    else if (distance > 0)
+      velocity_error -= distance / info.m_timeStep;
+    else
+      positional_error = -distance * erp / info.m_timeStep;
+    row.m_rhs = positional_error * row.m_jacDiagABInv + velocity_error * row.m_jacDiagABInv;
+    row.m_rhsPenetration = 0.0;
+    row.m_lowerLimit = friction ? -row.m_friction : 0.0;
+    row.m_upperLimit = friction ? row.m_friction : 1e10f;
+    row.m_cfm = cfm * row.m_jacDiagABInv;
+
+    if (!(info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING)) {
+      row.m_appliedImpulse = 0.0;
+      row.m_appliedPushImpulse = 0.0;
+      return;
+    }
+    // Warm start: the normal row's last impulse scaled with its rhs, when the rhs changed little.
+    row.m_appliedImpulse = 0.0;
+    if (std::abs(cp.m_prevRHS) > 1e-5 && cp.m_prevRHS < 2 * row.m_rhs && row.m_rhs < 2 * cp.m_prevRHS) {
+      row.m_appliedImpulse =
+          friction ? 0.0 : cp.m_appliedImpulse / cp.m_prevRHS * row.m_rhs * info.m_articulatedWarmstartingFactor;
+      if (row.m_appliedImpulse < 0) row.m_appliedImpulse = 0.0;
+    }
+    if (row.m_appliedImpulse != 0.0) {
+      const double impulse = row.m_appliedImpulse;
+      if (body_a != nullptr) {
+        double* delta = &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
+        body_a->applyDeltaVeeMultiDof2(delta, impulse);
+        applyDeltaVee(delta, impulse, row.m_deltaVelAindex, dofs_a);
+      }
+      if (body_b != nullptr) {
+        double* delta = &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacBindex];
+        body_b->applyDeltaVeeMultiDof2(delta, impulse);
+        applyDeltaVee(delta, impulse, row.m_deltaVelBindex, dofs_b);
+      }
+    }
+  }
+
+  // Converts the manifold again with Bullet's own code, compares its rows with ours (from normals and
+  // frictions on), then drops Bullet's rows and undoes their warm start.
+  void compare_with_bullet(btPersistentManifold* manifold, const btContactSolverInfo& info, int normals,
+                           int frictions) {
+    const int our_normals = m_multiBodyNormalContactConstraints.size();
+    const int our_frictions = m_multiBodyFrictionContactConstraints.size();
+    const int our_jacobians = m_data.m_jacobians.size();
+    btAlignedObjectArray<btScalar> velocities_before = m_data.m_deltaVelocities;
+    convertMultiBodyContact(manifold, info);
+    const auto relative = [](double a, double b) {
+      const double scale = std::max(std::abs(a), std::abs(b));
+      return scale == 0.0 ? 0.0 : std::abs(a - b) / scale;
+    };
+    double worst = 0.0;
+    if (m_multiBodyNormalContactConstraints.size() - our_normals != our_normals - normals ||
+        m_multiBodyFrictionContactConstraints.size() - our_frictions != our_frictions - frictions)
+      worst = std::numeric_limits<double>::infinity();
+    const auto compare_rows = [&](const btMultiBodySolverConstraint& ours, const btMultiBodySolverConstraint& theirs,
+                                  int friction_offset) {
+      if (ours.m_multiBodyA != theirs.m_multiBodyA || ours.m_multiBodyB != theirs.m_multiBodyB ||
+          ours.m_solverBodyIdA != theirs.m_solverBodyIdA || ours.m_solverBodyIdB != theirs.m_solverBodyIdB ||
+          ours.m_originalContactPoint != theirs.m_originalContactPoint ||
+          ours.m_frictionIndex + friction_offset != theirs.m_frictionIndex) {
+        worst = std::numeric_limits<double>::infinity();
+        return;
+      }
+      const auto compare_side = [&](btMultiBody* body, int our_jac, int their_jac, int our_dv, int their_dv) {
+        if (body == nullptr) return;
+        if (our_dv != their_dv) worst = std::numeric_limits<double>::infinity();
+        const int dofs = body->getNumDofs() + 6;
+        double scale = 0.0;
+        for (int i = 0; i < dofs; ++i) scale = std::max(scale, std::abs(m_data.m_deltaVelocitiesUnitImpulse[their_jac + i]));
+        for (int i = 0; i < dofs; ++i) {
+          worst = std::max(worst, relative(m_data.m_jacobians[our_jac + i], m_data.m_jacobians[their_jac + i]));
+          worst = std::max(worst, std::abs(m_data.m_deltaVelocitiesUnitImpulse[our_jac + i] -
+                                           m_data.m_deltaVelocitiesUnitImpulse[their_jac + i]) / scale);
+        }
+      };
+      compare_side(ours.m_multiBodyA, ours.m_jacAindex, theirs.m_jacAindex, ours.m_deltaVelAindex, theirs.m_deltaVelAindex);
+      compare_side(ours.m_multiBodyB, ours.m_jacBindex, theirs.m_jacBindex, ours.m_deltaVelBindex, theirs.m_deltaVelBindex);
+      for (int k = 0; k < 3; ++k) {
+        worst = std::max(worst, relative(ours.m_contactNormal1[k], theirs.m_contactNormal1[k]));
+        worst = std::max(worst, relative(ours.m_contactNormal2[k], theirs.m_contactNormal2[k]));
+        worst = std::max(worst, relative(ours.m_relpos1CrossNormal[k], theirs.m_relpos1CrossNormal[k]));
+        worst = std::max(worst, relative(ours.m_relpos2CrossNormal[k], theirs.m_relpos2CrossNormal[k]));
+      }
+      for (const auto& [a, b] : {std::pair<double, double>{ours.m_jacDiagABInv, theirs.m_jacDiagABInv},
+                                 {ours.m_rhs, theirs.m_rhs}, {ours.m_cfm, theirs.m_cfm},
+                                 {ours.m_lowerLimit, theirs.m_lowerLimit}, {ours.m_upperLimit, theirs.m_upperLimit},
+                                 {ours.m_appliedImpulse, theirs.m_appliedImpulse}, {ours.m_friction, theirs.m_friction},
+                                 {ours.m_rhsPenetration, theirs.m_rhsPenetration}})
+        worst = std::max(worst, relative(a, b));
+      ++check_rows_;
+    };
+    if (std::isfinite(worst)) {
+      for (int k = 0; k < our_normals - normals; ++k)
+        compare_rows(m_multiBodyNormalContactConstraints[normals + k], m_multiBodyNormalContactConstraints[our_normals + k],
+                     our_frictions - frictions);
+      for (int k = 0; k < our_frictions - frictions; ++k)
+        compare_rows(m_multiBodyFrictionContactConstraints[frictions + k],
+                     m_multiBodyFrictionContactConstraints[our_frictions + k], our_normals - normals);
+    }
+    check_error_ = std::max(check_error_, worst);
+    // Undo Bullet's copy: its warm start on the multibody, its rows and their slots.
+    for (int k = our_normals; k < m_multiBodyNormalContactConstraints.size(); ++k) {
+      const btMultiBodySolverConstraint& row = m_multiBodyNormalContactConstraints[k];
+      if (row.m_appliedImpulse == 0.0) continue;
+      if (row.m_multiBodyA != nullptr)
+        row.m_multiBodyA->applyDeltaVeeMultiDof2(&m_data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex], -row.m_appliedImpulse);
+      if (row.m_multiBodyB != nullptr)
+        row.m_multiBodyB->applyDeltaVeeMultiDof2(&m_data.m_deltaVelocitiesUnitImpulse[row.m_jacBindex], -row.m_appliedImpulse);
+    }
+    m_multiBodyNormalContactConstraints.resize(our_normals);
+    m_multiBodyFrictionContactConstraints.resize(our_frictions);
+    m_data.m_jacobians.resize(our_jacobians);
+    m_data.m_deltaVelocitiesUnitImpulse.resize(our_jacobians);
+    m_data.m_deltaVelocities = velocities_before;
+  }
+
+  const Eigen::MatrixXd& response_;
 };
 
 }  // namespace
@@ -203,7 +551,13 @@ struct World::Bullet {
   btDefaultCollisionConfiguration configuration;
   btCollisionDispatcher dispatcher{&configuration};
   btDbvtBroadphase broadphase;
-  btMultiBodyConstraintSolver solver;
+  // Scratch for the description's kinematics; data.oMi holds the world placements of the current state
+  // while placements_current (one forward-kinematics pass per state, however many frames are asked for).
+  dynamics::Data data;
+  Eigen::VectorXd q;
+  bool placements_current = false;
+  MassResponse response;
+  ContactSolver solver{response.bullet};
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
 
   btBoxShape floor_shape{btVector3(kFloorHalfExtentM, kFloorHalfExtentM, kFloorHalfThicknessM)};
@@ -218,13 +572,6 @@ struct World::Bullet {
   std::vector<std::unique_ptr<DriveConstraint>> drives;
   // Box corners per body, in the body frame, for placing the robot on the floor.
   std::vector<std::vector<Eigen::Vector3d>> corners;
-
-  // Scratch for the description's kinematics; data.oMi holds the world placements of the current state
-  // while placements_current (one forward-kinematics pass per state, however many frames are asked for).
-  dynamics::Data data;
-  Eigen::VectorXd q;
-  bool placements_current = false;
-  DriveResponse response;
 
   explicit Bullet(const dynamics::Model& model)
       : data(model), q(dynamics::neutralConfiguration(model)), response(model.nv) {}
@@ -459,11 +806,22 @@ double World::drive_response_error() const {
     double scale = 0.0, error = 0.0;
     for (int i = 0; i < dofs; ++i) {
       scale = std::max(scale, std::abs(delta[i]));
-      error = std::max(error, std::abs(delta[i] - b.response.bullet(i, j)));
+      error = std::max(error, std::abs(delta[i] - b.response.bullet(i, dof)));
     }
     worst = std::max(worst, error / scale);
   }
   return worst;
+}
+
+double World::contact_row_error(int steps) {
+  Bullet& b = *bullet_;
+  b.solver.check_ = true;
+  b.solver.check_error_ = 0.0;
+  b.solver.check_rows_ = 0;
+  for (int n = 0; n < steps; ++n) step();
+  b.solver.check_ = false;
+  // No row compared is a failed check, not a pass.
+  return b.solver.check_rows_ > 0 ? b.solver.check_error_ : std::numeric_limits<double>::infinity();
 }
 
 void World::step() {

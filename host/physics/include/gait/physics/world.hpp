@@ -97,6 +97,11 @@ class World {
   /// the current state: the largest difference relative to the largest entry, over every joint. For
   /// checking that the two routes solve the same dynamics.
   double drive_response_error() const;
+  /// Steps `steps` times, each contact row built both by step()'s own route (the response M⁻¹ Jᵀ from
+  /// the description's mass matrix) and by Bullet's (convertMultiBodyContact): the largest relative
+  /// difference over every field of every row (the velocity responses relative to their row's largest
+  /// entry); infinity when no row was compared. Bullet's copy is discarded, so the motion is step()'s.
+  double contact_row_error(int steps);
   /// Floor contacts of the last step.
   const std::vector<GroundContact>& ground_contacts() const { return contacts_; }
   double total_mass_kg() const { return total_mass_kg_; }
