@@ -146,8 +146,8 @@ std::string cell(double value, int decimals) { return std::isfinite(value) ? fix
 }  // namespace
 
 std::string check_verdict_text(const gait::physics::CheckResult& result, const gait::physics::CheckOptions& options) {
-  if (result.fell && result.fall_time_s < 0.0)
-    return "FALLS: " + result.fall_reason + ", " + fixed_text(-result.fall_time_s, 2) + " s before the walk was to begin";
+  if (result.fell && result.fell_before_walk)
+    return "FALLS: " + result.fall_reason + ", before the walk began";
   if (result.fell)
     return "FALLS: " + result.fall_reason + " at " + fixed_text(result.fall_time_s, 2) + " s into the walk, after " +
            fixed_text(result.strides_completed, 0) + " of " + std::to_string(options.strides) + " strides";

@@ -168,6 +168,8 @@ class Run {
     walking_ = false;
   }
   bool walking() const { return walking_; }
+  // When the walk is to start (run time), for times of a run that ends before it does.
+  void plan_walk_start(double run_s) { planned_walk_start_s_ = run_s; }
   double walk_time_s() const { return walk_start_s_ ? time_s() - *walk_start_s_ : 0.0; }
 
   // One physics step and its observation.
@@ -189,7 +191,7 @@ class Run {
 
   CheckResult finish(double period_s, double walk_s) {
     // Times become walk times.
-    const double start = walk_start_s_.value_or(time_s());
+    const double start = walk_start_s_.value_or(planned_walk_start_s_.value_or(time_s()));
     for (TraceSample& sample : result_.trace) sample.t_s -= start;
     for (FirmwareState& state : result_.firmware_states) state.t_s -= start;
     if (result_.fell) result_.fall_time_s -= start;
@@ -324,6 +326,7 @@ class Run {
                " % of its standing height, leaning " + lean_direction(base, start_heading_);
     if (!reason.empty()) {
       result_.fell = true;
+      result_.fell_before_walk = !walk_start_s_.has_value();
       result_.fall_time_s = now_s;
       result_.fall_reason = reason;
     }
@@ -340,7 +343,7 @@ class Run {
   double weight_n_ = 0.0;
   double start_heading_ = 0.0;
   dynamics::SE3 walk_start_base_;
-  std::optional<double> walk_start_s_, walk_end_s_;
+  std::optional<double> walk_start_s_, walk_end_s_, planned_walk_start_s_;
   bool walking_ = false;
   CheckResult result_;
   std::vector<double> tracking_sum_sq_;
@@ -402,6 +405,7 @@ CheckResult run_open_loop_check(const robot::Robot& robot, const table::Table& t
   for (std::size_t k = 0; k < ids.size(); ++k)
     ready_move_s = std::max(ready_move_s, std::abs(first_key_units[k] - standing_units[k]) / options.ready_speed_units_s);
   const double walk_start_s = options.settle_s + ready_move_s + options.ready_pause_s;
+  run.plan_walk_start(walk_start_s);
   const double period_s = view.duration_us / kMicrosecondsPerSecond;
   const double walk_s = options.strides * period_s;
   const double total_s = walk_start_s + walk_s + options.hold_after_s;

@@ -96,6 +96,7 @@ struct JointFigures {
 
 struct CheckResult {
   bool fell = false;
+  bool fell_before_walk = false; ///< it fell while standing up or moving to the first key
   double fall_time_s = 0.0;      ///< from the start of the walk
   std::string fall_reason;       ///< e.g. "torso tilted 45 deg forward"
   double strides_completed = 0.0;
