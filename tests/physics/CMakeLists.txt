@@ -21,10 +21,9 @@ gtest_discover_tests(test_physics TEST_PREFIX "physics." DISCOVERY_TIMEOUT 60)
 if(NOT DEFINED GAIT_VENV_PYTHON)
   set(GAIT_VENV_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python")
 endif()
-get_filename_component(gait_control_table_h "${CMAKE_CURRENT_SOURCE_DIR}/../../firmware/core/control_table.h" ABSOLUTE)
 # The digital twin driven by the real PyPI dynamixel-sdk over its pseudo-terminal.
 add_test(NAME physics.twin.dynamixel_sdk
          COMMAND "${GAIT_VENV_PYTHON}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/test_twin_sdk.py")
 set_tests_properties(physics.twin.dynamixel_sdk PROPERTIES
-  ENVIRONMENT "GAITC_PROGRAM=$<TARGET_FILE:gaitc>;GAIT_STOCK_MTN=${GAIT_REFERENCE_DIR}/data/roboplus/bio_prm_soccertypea_en.mtn;GAIT_CONTROL_TABLE_H=${gait_control_table_h};PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT "GAITC_PROGRAM=$<TARGET_FILE:gaitc>;GAIT_STOCK_MTN=${GAIT_REFERENCE_DIR}/data/roboplus/bio_prm_soccertypea_en.mtn;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 120)

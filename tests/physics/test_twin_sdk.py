@@ -2,15 +2,15 @@
 physics robot with the firmware in real time and serves the firmware's PC link on a pseudo-terminal; the SDK
 opens it as it would the CM-530's serial port, waits for READY, tells the robot to WALK, watches it walk, STOPs
 it, and the twin reports a robot that stayed up. Control-table addresses and state values are read from the
-firmware's headers, so the test cannot drift from them."""
+firmware's headers (through gaittool's reader), so the test cannot drift from them."""
 import os
-import re
 import signal
 import subprocess
 import time
 
 import dynamixel_sdk.port_handler
 from dynamixel_sdk import COMM_SUCCESS, PacketHandler, PortHandler
+from gaittools import protocol  # the firmware headers' constants, as gaittool reads them
 
 # The twin answers at its next control tick (8 ms) in real time, but a loaded test host may schedule it late;
 # only the client's patience grows (as in tests/firmware/test_controller_sdk.py).
@@ -18,31 +18,21 @@ dynamixel_sdk.port_handler.LATENCY_TIMER = 100
 
 GAITC = os.environ["GAITC_PROGRAM"]
 MTN = os.environ["GAIT_STOCK_MTN"]
-HEADER = os.environ["GAIT_CONTROL_TABLE_H"]
-APP_HEADER = os.path.join(os.path.dirname(HEADER), "app.h")
 STOCK_COMPLIANCE = "1:128,2:128,15:64,16:64,17:64,18:64"
 # The roll groups' balance signs negated at half gain: the twin's robot rolls over with the defaults (README).
 GAINS = "-16,19,58,-32"
 
 
-def header_constants(path, prefix):
-    text = open(path, encoding="utf-8").read()
-    number = r"(0x[0-9A-Fa-f]+|\d+)u?\b"
-    values = {name: int(value, 0) for name, value in re.findall(rf"\b({prefix}\w+)\s*=\s*{number}", text)}
-    values.update({name: int(value, 0) for name, value in re.findall(rf"#define\s+({prefix}\w+)\s+{number}", text)})
-    return values
-
-
-CT = header_constants(HEADER, "CT_")
-STATES = header_constants(APP_HEADER, "APP_STATE_")
-ID = CT["CT_CONTROLLER_ID"]
+ID = protocol.value("CT_CONTROLLER_ID")
+CT_STATE, CT_COMMAND = protocol.value("CT_STATE"), protocol.value("CT_COMMAND")
+READY, WALK = protocol.value("APP_STATE_READY"), protocol.value("APP_STATE_WALK")
 
 
 def wait_for_state(packets, port, state, timeout_s):
     deadline = time.monotonic() + timeout_s
     seen = None
     while time.monotonic() < deadline:
-        value, result, _ = packets.read1ByteTxRx(port, ID, CT["CT_STATE"])
+        value, result, _ = packets.read1ByteTxRx(port, ID, CT_STATE)
         if result == COMM_SUCCESS:
             seen = value
             if value == state:
@@ -64,16 +54,16 @@ def test_sdk_walks_and_stops_the_twin(tmp_path):
         assert port.openPort()
         assert port.setBaudRate(57600)
         packets = PacketHandler(1.0)
-        wait_for_state(packets, port, STATES["APP_STATE_READY"], 20.0)
+        wait_for_state(packets, port, READY, 20.0)
         # READY reads positions and moves to the first key; a WALK before it stands there waits.
         time.sleep(3.0)
-        assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_WALK"])[1] == COMM_SUCCESS
-        wait_for_state(packets, port, STATES["APP_STATE_WALK"], 5.0)
+        assert packets.write1ByteTxRx(port, ID, CT_COMMAND, protocol.value("CT_COMMAND_WALK"))[1] == COMM_SUCCESS
+        wait_for_state(packets, port, WALK, 5.0)
         time.sleep(2.0)  # about ten strides of the stock walk
-        value, result, _ = packets.read1ByteTxRx(port, ID, CT["CT_STATE"])
-        assert result == COMM_SUCCESS and value == STATES["APP_STATE_WALK"], "still walking after 2 s"
-        assert packets.write1ByteTxRx(port, ID, CT["CT_COMMAND"], CT["CT_COMMAND_STOP"])[1] == COMM_SUCCESS
-        wait_for_state(packets, port, STATES["APP_STATE_READY"], 5.0)
+        value, result, _ = packets.read1ByteTxRx(port, ID, CT_STATE)
+        assert result == COMM_SUCCESS and value == WALK, "still walking after 2 s"
+        assert packets.write1ByteTxRx(port, ID, CT_COMMAND, protocol.value("CT_COMMAND_STOP"))[1] == COMM_SUCCESS
+        wait_for_state(packets, port, READY, 5.0)
         port.closePort()
     finally:
         twin.send_signal(signal.SIGTERM)
