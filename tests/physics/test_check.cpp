@@ -206,6 +206,11 @@ TEST_F(CheckCommand, StockInitPageStandsAndStockWalkWalksTwentyStrides) {
   const auto forward = out.text.find("\"forward_m\": ");
   ASSERT_NE(forward, std::string::npos);
   EXPECT_GT(std::stod(out.text.substr(forward + 13)), 0.5) << "20 strides of about 4 cm forward";
+  // Each stance's slip is reported: two stances a stride.
+  const auto slips = out.text.find("\"step_slips_mm\": [");
+  ASSERT_NE(slips, std::string::npos) << out.text;
+  const std::string list = out.text.substr(slips, out.text.find(']', slips) - slips);
+  EXPECT_GE(std::count(list.begin(), list.end(), ','), 39) << list;
 }
 
 // Firmware in the loop: the firmware core on the POSIX board, against the simulated servos and the GS-12

@@ -1,6 +1,7 @@
 // gaitc check: does a gait table walk? The open-loop physics check (gait/physics/check.hpp): Bullet,
 // the AX-12A servo model, a standing start; a verdict and its figures.
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -237,6 +238,9 @@ int run_check(const std::vector<std::string>& args) {
     out.member("forward_m", result.forward_m).member("lateral_m", result.lateral_m);
     out.member("heading_drift_deg", gait::deg_from_rad(result.heading_drift_rad));
     out.member("steps", result.steps).member("max_slip_m", result.max_slip_m);
+    out.key("step_slips_mm").begin_array(gait::JsonWriter::Layout::kInline);
+    for (double slip : result.step_slips_m) out.value(1e3 * slip);
+    out.end_array();
     out.member("peak_roll_rate_deg_s", result.peak_roll_rate_deg_s)
         .member("peak_pitch_rate_deg_s", result.peak_pitch_rate_deg_s);
     out.member("standing_height_m", result.standing_height_m).member("simulated_s", result.simulated_s);
@@ -272,6 +276,13 @@ int run_check(const std::vector<std::string>& args) {
     std::printf("travel %.1f mm forward, %.1f mm left, heading drift %.1f deg; %d foot landings, largest slip %.1f mm\n",
                 1e3 * result.forward_m, 1e3 * result.lateral_m, gait::deg_from_rad(result.heading_drift_rad), result.steps,
                 1e3 * result.max_slip_m);
+    if (!result.step_slips_m.empty()) {
+      std::vector<double> slips = result.step_slips_m;
+      std::sort(slips.begin(), slips.end());
+      const auto over = std::count_if(slips.begin(), slips.end(), [&](double s) { return s > options.slip_limit_m; });
+      std::printf("slip per stance: %zu stances, median %.1f mm, %ld over the %.0f mm limit\n", slips.size(),
+                  1e3 * slips[slips.size() / 2], static_cast<long>(over), 1e3 * options.slip_limit_m);
+    }
     if (options.firmware) {
       std::printf("firmware (gyro %s):", result.firmware_gyro.c_str());
       for (const auto& state : result.firmware_states) std::printf(" %s@%.2fs", state.state.c_str(), state.t_s);

@@ -210,6 +210,8 @@ class Run {
     for (std::size_t k = 0; k < ids_.size(); ++k)
       result_.joints[k].rms_tracking_units =
           tracking_samples_ ? std::sqrt(tracking_sum_sq_[k] / static_cast<double>(tracking_samples_)) : 0.0;
+    for (std::size_t leg = 0; leg < robot::kLegCount; ++leg)
+      if (ever_loaded_[leg]) result_.step_slips_m.push_back(stance_slip_m_[leg]);  // the stances still open
     result_.slip_ok = result_.max_slip_m <= options_.slip_limit_m;
     return std::move(result_);
   }
@@ -265,7 +267,9 @@ class Run {
         if (loaded && !stance_[leg]) {
           // A landing after a real swing is a new step; after a flicker of the contact, the same stance.
           if (!ever_loaded_[leg] || lifted_s_[leg] >= kSwingMinS) {
+            if (ever_loaded_[leg]) result_.step_slips_m.push_back(stance_slip_m_[leg]);
             slide_m_[leg] = Eigen::Vector2d::Zero();
+            stance_slip_m_[leg] = 0.0;
             ++result_.steps;
           }
           ever_loaded_[leg] = true;
@@ -275,7 +279,8 @@ class Run {
           // rolling over an edge or its heel does not slide there; one sliding does.
           const Eigen::Vector3d moved = sole.act(previous_sole_[leg].inverse().act(previous_cop_[leg]));
           slide_m_[leg] += (moved - previous_cop_[leg]).head<2>();
-          result_.max_slip_m = std::max(result_.max_slip_m, slide_m_[leg].norm());
+          stance_slip_m_[leg] = std::max(stance_slip_m_[leg], slide_m_[leg].norm());
+          result_.max_slip_m = std::max(result_.max_slip_m, stance_slip_m_[leg]);
         }
         if (loaded) previous_cop_[leg] = foot_moment[leg] / foot_fz[leg];
         previous_sole_[leg] = sole;
@@ -360,6 +365,7 @@ class Run {
   std::array<bool, robot::kLegCount> ever_loaded_{};
   std::array<double, robot::kLegCount> airborne_s_{}, lifted_s_{};
   std::array<Eigen::Vector2d, robot::kLegCount> slide_m_{};
+  std::array<double, robot::kLegCount> stance_slip_m_{};  // the largest slide of the stance so far
   std::array<dynamics::SE3, robot::kLegCount> previous_sole_{};
   std::array<Eigen::Vector3d, robot::kLegCount> previous_cop_{};
 };

@@ -103,6 +103,7 @@ struct CheckResult {
   double forward_m = 0.0, lateral_m = 0.0;  ///< torso travel in the start heading's frame
   double heading_drift_rad = 0.0;
   double max_slip_m = 0.0;       ///< largest stance-foot slide in one step
+  std::vector<double> step_slips_m;  ///< each stance's largest slide, in the order the stances ended
   int steps = 0;                 ///< foot landings counted
   double standing_height_m = 0.0;
   /// The torso's largest roll and pitch rates while walking (what the gyro's two axes see).
