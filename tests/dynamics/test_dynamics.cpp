@@ -147,6 +147,33 @@ TEST_F(Dynamics, StillOnOneFootCarriesWeightWithZmpUnderCom) {
   }
 }
 
+// Protects the capture point's inputs (the filter's capture-point rows and dense check): the centre of
+// mass and its velocity read off the placements and body velocities that contact inverse dynamics leaves
+// equal centerOfMass and the central difference of it along the joint motion, with the stance sole held
+// still, in both single supports.
+TEST_F(Dynamics, CentreOfMassVelocityMatchesFiniteDifferences) {
+  gd::ContactData cd(model());
+  gd::Data data(model());
+  const VectorXd zero = VectorXd::Zero(nj());
+  constexpr double kStepS = 1e-6;
+  const auto com_at = [&](gd::Support support, const VectorXd& q_b) {
+    const gd::ContactSolution& s = gd::contactInverseDynamics(biped_, cd, support, soleAtOrigin(), q_b, zero, zero);
+    VectorXd q(model().nq);
+    q << s.base_pose.translation, Eigen::Quaterniond(s.base_pose.rotation).coeffs(), q_b;
+    return Eigen::Vector3d(gd::centerOfMass(model(), data, q));
+  };
+  for (gd::Support support : {gd::Support::kRight, gd::Support::kLeft}) {
+    const VectorXd q_b = randomJoints(), qd_b = randomVector(nj(), kRateSpread);
+    gd::contactInverseDynamics(biped_, cd, support, soleAtOrigin(), q_b, qd_b, zero);
+    Eigen::Vector3d com, com_velocity;
+    gd::centerOfMassState(model(), cd.data, com, com_velocity);
+    EXPECT_LT((com - com_at(support, q_b)).norm(), kPositionTol_m);
+    const Eigen::Vector3d difference =
+        (com_at(support, q_b + kStepS * qd_b) - com_at(support, q_b - kStepS * qd_b)) / (2.0 * kStepS);
+    EXPECT_LT((com_velocity - difference).norm(), 1e-6) << gd::supportName(support);
+  }
+}
+
 // Protects eq (11): the torques equal M^T (A q_a + H) with M = [-J_ru^-1 J_rb; I], the paper's own form.
 TEST_F(Dynamics, SingleSupportTorquesEqualPapersProjectedForm) {
   gd::ContactData cd(model());

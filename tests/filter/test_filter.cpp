@@ -123,6 +123,19 @@ TEST(StepProblem, DoubleSupportGradientsMatchFiniteDifferences) {
   EXPECT_LT(worst_eq, 1e-5);
 }
 
+// Protects the robustness rows' gradients: the torso's tilt and the capture point (centre of mass and its
+// velocity, ω from its height) in single support and inside the six-sided hull in double support.
+TEST(StepProblem, RobustnessGradientsMatchFiniteDifferences) {
+  filter::StepConfig config;
+  config.collocation_points = 5;
+  config.double_support_s = 0.2;
+  config.torso_tilt_max_rad = 0.1;
+  config.capture_margin_m = 0.01;
+  const auto [worst_ineq, worst_eq] = jacobianErrors(config);
+  EXPECT_LT(worst_ineq, 1e-5);
+  EXPECT_LT(worst_eq, 1e-5);
+}
+
 // Protects the rule that the optimiser's inner loop allocates nothing: a new iterate's cost, constraints
 // and Jacobians (AutoDiff through the contact dynamics, single and double support) touch no heap.
 TEST(StepProblem, EvaluationAllocatesNothing) {
@@ -130,6 +143,10 @@ TEST(StepProblem, EvaluationAllocatesNothing) {
   for (const double double_support_s : {0.0, 0.2}) {
     filter::StepConfig config;
     config.double_support_s = double_support_s;
+    if (double_support_s > 0.0) {  // with the robustness rows, which need the double support
+      config.torso_tilt_max_rad = 0.1;
+      config.capture_margin_m = 0.01;
+    }
     const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
     filter::StepProblem problem(in.robot, config, reference.step_function());
     std::vector<double> x = problem.reference_fit();
@@ -263,7 +280,7 @@ TEST(DenseCheck, KindNamesAreTheReportNames) {
       "torque", "normal_force", "friction_ratio", "zmp_margin", "joint_position_beyond_limit",
       "joint_speed_over_limit", "swing_sole_height", "swing_clearance_mid_step", "foot_gap",
       "swing_sole_off_ground_at_step_ends", "swing_sole_tilt_at_step_ends", "trailing_sole_drift",
-      "trailing_sole_turn"};
+      "trailing_sole_turn", "torso_tilt", "capture_point_margin"};
   ASSERT_EQ(names.size(), filter::kCheckKindCount);
   for (std::size_t k = 0; k < filter::kCheckKindCount; ++k)
     EXPECT_EQ(filter::checkKindName(static_cast<filter::CheckKind>(k)), names[k]) << k;
@@ -295,6 +312,8 @@ filter::DenseCheck denseCheckOfTheReference(const filter::StepConfig& config) {
 TEST(DenseCheck, ReportNamesEachCheckByItsKind) {
   filter::FilterOptions options;
   options.step.double_support_s = 0.2;
+  options.step.torso_tilt_max_rad = 0.1;  // the robustness bounds, so that their kinds are checked too
+  options.step.capture_margin_m = 0.01;
   filter::FilterResult result;
   result.raw_check = denseCheckOfTheReference(options.step);
   result.check = result.raw_check;
@@ -321,8 +340,11 @@ TEST(DenseCheck, ReportNamesEachCheckByItsKind) {
   // No table: its CRC is null, and the report ends its last object and line.
   EXPECT_NE(json.find("\n  \"table_crc32\": null,\n"), std::string::npos) << json;
   EXPECT_EQ(json.rfind("\n  }\n}\n"), json.size() - 7) << json;
-  // Without double support the two trailing-sole kinds are not checked.
-  EXPECT_EQ(denseCheckOfTheReference(filter::StepConfig()).find(filter::CheckKind::kTrailingSoleDrift), nullptr);
+  // Without double support the two trailing-sole kinds are not checked, nor the bounds that are off.
+  const filter::DenseCheck plain = denseCheckOfTheReference(filter::StepConfig());
+  EXPECT_EQ(plain.find(filter::CheckKind::kTrailingSoleDrift), nullptr);
+  EXPECT_EQ(plain.find(filter::CheckKind::kTorsoTilt), nullptr);
+  EXPECT_EQ(plain.find(filter::CheckKind::kCapturePoint), nullptr);
 }
 
 // The margin the refinement tightens for a failed check of each kind: its value in a StepConfig, and +1
@@ -338,6 +360,8 @@ std::pair<double filter::StepConfig::*, int> tightenedMargin(filter::CheckKind k
     case filter::CheckKind::kSwingSoleHeight: return {&C::swing_height_margin_m, +1};
     case filter::CheckKind::kSwingClearanceMidStep: return {&C::swing_clearance_m, +1};
     case filter::CheckKind::kFootGap: return {&C::foot_gap_m, +1};
+    case filter::CheckKind::kCapturePoint: return {&C::capture_margin_m, +1};
+    case filter::CheckKind::kTorsoTilt: return {&C::torso_tilt_max_rad, -1};
     case filter::CheckKind::kJointPosition:
     case filter::CheckKind::kJointSpeed:
     case filter::CheckKind::kSwingSoleOffGroundAtStepEnds:
@@ -356,9 +380,12 @@ TEST(Filter, TighteningReactsToEachFailedCheckKind) {
       &filter::StepConfig::torque_margin,         &filter::StepConfig::min_normal_force_fraction,
       &filter::StepConfig::mu,                    &filter::StepConfig::zmp_margin_m,
       &filter::StepConfig::swing_height_margin_m, &filter::StepConfig::swing_clearance_m,
-      &filter::StepConfig::foot_gap_m,            &filter::StepConfig::position_margin_rad};
+      &filter::StepConfig::foot_gap_m,            &filter::StepConfig::position_margin_rad,
+      &filter::StepConfig::capture_margin_m,      &filter::StepConfig::torso_tilt_max_rad};
   const double weight_n = 20.0, excess = 0.003;
-  const filter::StepConfig before = withRobotSoles(filter::StepConfig());
+  filter::StepConfig before = withRobotSoles(filter::StepConfig());
+  before.torso_tilt_max_rad = 0.1;  // the robustness bounds on, so that they have a value to move
+  before.capture_margin_m = 0.01;
   for (std::size_t k = 0; k < filter::kCheckKindCount; ++k) {
     const auto kind = static_cast<filter::CheckKind>(k);
     filter::ConstraintCheck failed;

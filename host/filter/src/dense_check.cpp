@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "gait/common/angles.hpp"
+#include "gait/dynamics/center_of_mass.hpp"
 
 namespace gait::filter {
 namespace {
@@ -35,6 +36,8 @@ constexpr KindSpec kKindSpecs[] = {
     {CheckKind::kSwingSoleTiltAtStepEnds, "swing_sole_tilt_at_step_ends", "rad", true},
     {CheckKind::kTrailingSoleDrift, "trailing_sole_drift", "m", true},
     {CheckKind::kTrailingSoleTurn, "trailing_sole_turn", "rad", true},
+    {CheckKind::kTorsoTilt, "torso_tilt", "rad", true},
+    {CheckKind::kCapturePoint, "capture_point_margin", "m", false},
 };
 constexpr bool specsInKindOrder() {
   for (std::size_t k = 0; k < std::size(kKindSpecs); ++k)
@@ -109,6 +112,8 @@ CheckLimits CheckLimits::from_config(const StepConfig& config, double weight_n) 
   limits.sole_width_m = config.sole_width_m;
   limits.swing_clearance_m = config.swing_clearance_m;
   limits.foot_gap_m = config.foot_gap_m;
+  limits.torso_tilt_max_rad = config.torso_tilt_max_rad;
+  limits.capture_margin_m = config.capture_margin_m;
   return limits;
 }
 
@@ -159,6 +164,8 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   Tracker tilt = tracker(CheckKind::kSwingSoleTiltAtStepEnds, limits.ground_tilt_rad);
   Tracker drift = tracker(CheckKind::kTrailingSoleDrift, kTrailingSoleDriftM);
   Tracker turn = tracker(CheckKind::kTrailingSoleTurn, limits.ground_tilt_rad);
+  Tracker torso_tilt = tracker(CheckKind::kTorsoTilt, limits.torso_tilt_max_rad);
+  Tracker capture = tracker(CheckKind::kCapturePoint, limits.capture_margin_m);
 
   DenseCheck out;
   out.joint_names.resize(nj);
@@ -252,13 +259,15 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     const Eigen::Vector3d zmp_leading = leading.inverse().act(s.zmp_world_m);
     const double zx = zmp_leading.x(), zy = zmp_leading.y();
     double margin = -kInfinity;
+    if (both) {  // the support polygon: both soles' corners in the leading sole's frame
+      std::size_t c = 0;
+      for (const dynamics::SE3Tpl<double>* sole : {&stance_pose, &swing})
+        for (double sx : {-1.0, 1.0})
+          for (double sy : {-1.0, 1.0})
+            sole_corners[c++] = leading.inverse().act(sole->act(Eigen::Vector3d(sx * half_l, sy * half_w, 0.0))).head<2>();
+    }
     if (std::isfinite(zx) && std::isfinite(zy)) {
       if (both) {
-        std::size_t c = 0;
-        for (const dynamics::SE3Tpl<double>* sole : {&stance_pose, &swing})
-          for (double sx : {-1.0, 1.0})
-            for (double sy : {-1.0, 1.0})
-              sole_corners[c++] = leading.inverse().act(sole->act(Eigen::Vector3d(sx * half_l, sy * half_w, 0.0))).head<2>();
         margin = hullMargin(Eigen::Vector2d(zx, zy), sole_corners);
       } else {
         margin = std::min(half_l - std::abs(zx), half_w - std::abs(zy));
@@ -280,6 +289,20 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     out.max_torso_pitch_rad = std::max(out.max_torso_pitch_rad, torso_pitch);
     out.min_torso_roll_rad = std::min(out.min_torso_roll_rad, torso_roll);
     out.max_torso_roll_rad = std::max(out.max_torso_roll_rad, torso_roll);
+    torso_tilt.add(std::max(std::abs(torso_pitch), std::abs(torso_roll)), t);
+    {
+      Eigen::Vector3d com, com_velocity;
+      dynamics::centerOfMassState(model, cd.data, com, com_velocity);
+      const Eigen::Vector3d capture_world(com.x() + com_velocity.x() * std::sqrt(com.z() / kGravityM_s2),
+                                          com.y() + com_velocity.y() * std::sqrt(com.z() / kGravityM_s2), 0.0);
+      const Eigen::Vector3d capture_leading = leading.inverse().act(capture_world);
+      const double capture_margin =
+          both ? hullMargin(capture_leading.head<2>(), sole_corners)
+               : std::min(half_l - std::abs(capture_leading.x()), half_w - std::abs(capture_leading.y()));
+      capture.add(capture_margin, t);
+      out.capture_x_m.push_back(capture_leading.x());
+      out.capture_y_m.push_back(capture_leading.y());
+    }
     out.torso_pitch_rad.push_back(torso_pitch);
     out.torso_roll_rad.push_back(torso_roll);
     if (disagreement)
@@ -311,6 +334,8 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     out.checks.push_back(t->check);
   if (double_support_s > 0.0)
     for (Tracker* t : {&drift, &turn}) out.checks.push_back(t->check);
+  if (std::isfinite(limits.torso_tilt_max_rad)) out.checks.push_back(torso_tilt.check);
+  if (std::isfinite(limits.capture_margin_m)) out.checks.push_back(capture.check);
   return out;
 }
 

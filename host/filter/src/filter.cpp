@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "gait/common/angles.hpp"
@@ -19,11 +20,9 @@ namespace {
 constexpr double kMicrosPerSecond = 1e6;
 /// Progress goes to the log every this many evaluations (and at the last).
 constexpr int kLogEvery = 5;
-/// The crouch of the fallback start (rad): hip and ankle pitch back, knee bent, as the stock RoboPlus
-/// Init pose but shallower, so that the legs keep their reach for the step.
-constexpr double kCrouchHipRad = -0.3;
-constexpr double kCrouchKneeRad = 0.6;
-constexpr double kCrouchAnkleRad = -0.3;
+/// The knee flexion of the fallback start's crouch (rad, crouchOffset): as the stock RoboPlus Init pose
+/// but shallower, so that the legs keep their reach for the step.
+constexpr double kCrouchStartKneeRad = 0.6;
 /// Extra tightening on top of a failed constraint's excess, so one refinement does not land exactly on
 /// the limit again: 2 % of the limit's scale.
 constexpr double kTighteningFraction = 0.02;
@@ -31,6 +30,14 @@ constexpr double kTighteningFraction = 0.02;
 /// requested one would no longer describe the robot, only the optimiser's struggle.
 constexpr double kTorqueMarginMax = 0.9;
 constexpr double kFrictionFloorFraction = 0.1;
+/// Fresh SLSQP starts from a stalled iterate, while its largest violation (scaled rows) is below
+/// kRestartViolationMax, i.e. nearly feasible; a far-off iterate goes to the crouch start instead.
+constexpr int kStalledRestarts = 4;
+constexpr double kRestartViolationMax = 0.05;
+/// The continuation's stages (continuationStages): torso bounds as multiples of the target's, then the
+/// capture point let out of its support by these amounts (m).
+constexpr double kTorsoContinuation[] = {4.0, 2.0, 1.0};
+constexpr double kCaptureContinuationM[] = {0.03, 0.015};
 
 // A symmetric crouch held still: it meets the mirror conditions and the swing sole lies flat at t = 0,
 // whatever the reference looks like. The solver then moves the weight over the stance foot.
@@ -38,13 +45,36 @@ std::vector<double> crouchStart(const StepProblem& problem) {
   const int K = problem.config().control_points;
   std::vector<double> x(problem.variable_count(), 0.0);
   for (int j = 0; j < kFilteredJointCount; ++j) {
-    double q = 0.0;
-    if (legJointOf(j) == robot::kHipPitch) q = kCrouchHipRad;
-    if (legJointOf(j) == robot::kKnee) q = kCrouchKneeRad;
-    if (legJointOf(j) == robot::kAnklePitch) q = kCrouchAnkleRad;
+    const double q = crouchOffset(legJointOf(j)) * kCrouchStartKneeRad;
     for (int k = 0; k < K; ++k) x[j * K + k] = q;
   }
   return x;
+}
+
+// The relaxed problems the first solve goes through on its way to `target`: the paper's, without the torso
+// bound and the capture point; the torso bound at four and two times its value, then its value; the
+// capture point let out of the support by 30 and 15 mm. None when the target has no robustness bound.
+std::vector<StepConfig> continuationStages(const StepConfig& target) {
+  std::vector<StepConfig> stages;
+  const bool torso = std::isfinite(target.torso_tilt_max_rad), capture = std::isfinite(target.capture_margin_m);
+  if (!torso && !capture) return stages;
+  StepConfig stage = target;
+  stage.torso_tilt_max_rad = std::numeric_limits<double>::infinity();
+  stage.capture_margin_m = -std::numeric_limits<double>::infinity();
+  stages.push_back(stage);
+  if (torso) {
+    for (const double factor : kTorsoContinuation) {
+      stage.torso_tilt_max_rad = factor * target.torso_tilt_max_rad;
+      stages.push_back(stage);
+    }
+  }
+  if (capture) {
+    for (const double out_m : kCaptureContinuationM) {
+      stage.capture_margin_m = target.capture_margin_m - out_m;
+      stages.push_back(stage);
+    }
+  }
+  return stages;
 }
 
 }  // namespace
@@ -66,6 +96,11 @@ void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
       case CheckKind::kSwingSoleHeight: config.swing_height_margin_m += length_step_m; break;
       case CheckKind::kSwingClearanceMidStep: config.swing_clearance_m += length_step_m; break;
       case CheckKind::kFootGap: config.foot_gap_m += length_step_m; break;
+      case CheckKind::kCapturePoint: config.capture_margin_m += length_step_m; break;
+      case CheckKind::kTorsoTilt:
+        config.torso_tilt_max_rad = std::max(kTighteningFraction * config.torso_tilt_max_rad,
+                                             config.torso_tilt_max_rad - excess - kTighteningFraction * c.limit);
+        break;
       // No margin to tighten: the joint limits hold on the control points (and so, by the convex hull,
       // on the whole spline), the step ends and the trailing sole are equalities; only the next round's
       // denser collocation acts on these.
@@ -102,7 +137,7 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
   result.human_step_s = 0.5 * raw.human_period_s;
   result.froude_step_s = result.human_step_s * std::sqrt(robotLegLengthM(robot) / kHumanLegLengthM);
 
-  const RetargetReference reference(raw, robot, T);
+  const RetargetReference reference(raw, robot, T, options.crouch_rad);
   const StateFn reference_state = [&](double t, double* q, double* qd, double* qdd) {
     reference.state(t, q, qd, qdd);
     return strideSupport(t, T, S);
@@ -113,6 +148,29 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
   const CheckLimits limits = CheckLimits::from_config(config, weight_n);
   result.raw_check = denseCheck(biped, limits, T, S, reference_state, reference_state);
 
+  // SLSQP stalls on a nearly feasible iterate (a line search that cannot cut the violation any more);
+  // starting it afresh there, with a new quasi-Newton model, usually finishes the job.
+  const ProgressCallback progress = [&](const SolveProgress& p) {
+    if (p.evaluation % kLogEvery == 0 || p.evaluation == 1)
+      say("filter:   iteration " + std::to_string(p.evaluation) + "  cost " + fixed_text(p.cost, 6) + " rad²  largest violation " +
+          fixed_text(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
+  };
+  const auto solveWithRestarts = [&](StepProblem& problem, const std::vector<double>& x0) {
+    StepSolution solution = solveStep(problem, x0, options.solver, progress);
+    result.total_evaluations += solution.evaluations;
+    result.total_solve_time_s += solution.solve_time_s;
+    for (int restart = 0; restart < kStalledRestarts && !solution.feasible; ++restart) {
+      const double before = solution.max_violation;
+      say("filter: stalled with the largest violation " + fixed_text(before, 6) + "; restarting SLSQP there");
+      StepSolution again = solveStep(problem, solution.x, options.solver, progress);
+      result.total_evaluations += again.evaluations;
+      result.total_solve_time_s += again.solve_time_s;
+      const bool better = again.feasible || again.max_violation < before;
+      if (better) solution = std::move(again);
+      if (!better || solution.max_violation > kRestartViolationMax) break;
+    }
+    return solution;
+  };
   std::vector<double> x;
   for (int round = 0; round <= options.refinements; ++round) {
     StepProblem problem(robot, config, reference.step_function());
@@ -120,22 +178,24 @@ FilterResult runFilter(const robot::Robot& robot, const retarget::RobotTrajector
         std::to_string(config.collocation_points) + " collocation points, torque margin " +
         fixed_text(100 * config.torque_margin, 1) + " %, ZMP margin " + fixed_text(1000 * config.zmp_margin_m, 1) +
         " mm, swing sole height margin " + fixed_text(1000 * config.swing_height_margin_m, 1) + " mm");
-    const ProgressCallback progress = [&](const SolveProgress& p) {
-      if (p.evaluation % kLogEvery == 0 || p.evaluation == 1)
-        say("filter:   iteration " + std::to_string(p.evaluation) + "  cost " + fixed_text(p.cost, 6) + " rad²  largest violation " +
-            fixed_text(p.max_violation, 6) + (p.worst ? std::string(" (") + constraintKindName(p.worst->kind) + ")" : ""));
-    };
     bool from_reference = x.empty();
-    if (from_reference) x = problem.reference_fit();
-    StepSolution solution = solveStep(problem, x, options.solver, progress);
-    result.total_evaluations += solution.evaluations;
-    result.total_solve_time_s += solution.solve_time_s;
+    if (from_reference) {
+      x = problem.reference_fit();
+      // The robustness bounds cut the reference's neighbourhood out of the feasible set; SLSQP finds
+      // their gait from the paper's (unbounded) one, tightened a stage at a time.
+      for (const StepConfig& stage : continuationStages(config)) {
+        StepProblem relaxed(robot, stage, reference.step_function());
+        const StepSolution step = solveWithRestarts(relaxed, x);
+        say("filter: continuation (torso tilt " + fixed_text(deg_from_rad(stage.torso_tilt_max_rad), 1) + " deg, capture margin " +
+            fixed_text(1000 * stage.capture_margin_m, 1) + " mm): largest violation " + fixed_text(step.max_violation, 6));
+        x = step.x;
+      }
+    }
+    StepSolution solution = solveWithRestarts(problem, x);
     if (!solution.feasible && from_reference) {
       say("filter: no feasible step from the reference (largest violation " + fixed_text(solution.max_violation, 4) +
           "); restarting from a symmetric crouch");
-      solution = solveStep(problem, crouchStart(problem), options.solver, progress);
-      result.total_evaluations += solution.evaluations;
-      result.total_solve_time_s += solution.solve_time_s;
+      solution = solveWithRestarts(problem, crouchStart(problem));
     }
     say("filter: " + solution.status + " after " + std::to_string(solution.evaluations) + " evaluations, " +
         fixed_text(solution.solve_time_s, 2) + " s, cost " + fixed_text(solution.cost, 6) + " rad²");

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "gait/dynamics/center_of_mass.hpp"
+
 namespace gait::filter {
 namespace {
 
@@ -61,6 +63,8 @@ const char* constraintKindName(ConstraintKind kind) {
     case ConstraintKind::kSwingFlat: return "swing_flat";
     case ConstraintKind::kFootLoad: return "foot_load";
     case ConstraintKind::kTrailingSoleFixed: return "trailing_sole_fixed";
+    case ConstraintKind::kTorsoTilt: return "torso_tilt";
+    case ConstraintKind::kCapturePoint: return "capture_point";
   }
   return "?";
 }
@@ -82,7 +86,8 @@ namespace {
 // Rows of a point, computed at every point, each point's constraints a subset (see the constructor):
 // normal force, friction (right sole), 1 per joint; the centre of pressure inside the shrunk sole, 4 for
 // the right sole (in single support: the ZMP) and 4 for the left (double support); 4 swing-sole heights,
-// 4 foot gaps; double support's left friction and both feet's load; then the left sole's placement:
+// 4 foot gaps; double support's left friction and both feet's load; the torso's tilt (pitch and roll,
+// each way) and the capture point (4 sides of its rectangle); then the left sole's placement:
 // height, two tilt components, x, y and the yaw component R(1,0) (equalities: the first 3 at t = 0, all
 // 6 at the points that hold the trailing sole).
 constexpr int kDoubleSupportRows = 3;  // left friction, right load, left load
@@ -92,7 +97,11 @@ int rowZmp(int nj) { return kRowTorque + nj; }
 int rowHeight(int nj) { return rowZmp(nj) + 2 * kSoleCorners; }
 int rowGap(int nj) { return rowHeight(nj) + kSoleCorners; }
 int rowDoubleSupport(int nj) { return rowGap(nj) + kSoleCorners; }
-int rowEquality(int nj) { return rowDoubleSupport(nj) + kDoubleSupportRows; }
+constexpr int kTorsoRows = 4;
+constexpr int kCaptureRows = 6;  // 4 in single support
+int rowTorso(int nj) { return rowDoubleSupport(nj) + kDoubleSupportRows; }
+int rowCapture(int nj) { return rowTorso(nj) + kTorsoRows; }
+int rowEquality(int nj) { return rowCapture(nj) + kCaptureRows; }
 int pointRows(int nj) { return rowEquality(nj) + kSolePlacementRows; }
 // The placement rows that are differences from point 0's (x, y, yaw); the others are absolute.
 constexpr int kFirstRelativePlacementRow = 3;
@@ -117,6 +126,12 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
     throw std::invalid_argument("the ZMP margin must be non-negative and leave part of the sole");
   if (!(config.double_support_s >= 0.0) || !(config.double_support_s < 0.5 * config.step_s))
     throw std::invalid_argument("the double-support phase must be at least 0 and shorter than half the step");
+  if (std::isfinite(config.capture_margin_m) && !(config.double_support_s > 0.0))
+    throw std::invalid_argument("the capture-point margin needs a double-support phase: the capture point cannot jump "
+                                "from one sole to the other at an instantaneous change of support");
+  if (std::isfinite(config.capture_margin_m) && 2.0 * config.capture_margin_m >= std::min(config_.sole_length_m, config_.sole_width_m))
+    throw std::invalid_argument("the capture-point margin must leave part of the sole");
+  if (!(config.torso_tilt_max_rad > 0.0)) throw std::invalid_argument("the torso tilt bound must be positive");
   if (config_.fixed_q_b.empty()) config_.fixed_q_b.assign(nj, 0.0);
   if (static_cast<int>(config_.fixed_q_b.size()) != nj)
     throw std::invalid_argument("the fixed pose has " + std::to_string(config_.fixed_q_b.size()) + " joints, the model " +
@@ -171,7 +186,10 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
   std::vector<char> holds_trailing_sole(points, 0);
   for (int i = 0; i < points; ++i) {
     basis_[i] = spline_.basis(times_[i]);
-    double_support_[i] = S > 0.0 && times_[i] <= S + kSameTimeS;
+    // The phase's last point, t = S, is single support: the trailing sole still stands there but is
+    // unloaded, so the stance sole alone must carry the robot from that instant on (a point on both feet
+    // there let the ZMP jump out of the stance sole when the split ended).
+    double_support_[i] = S > 0.0 && times_[i] < S - kSameTimeS;
     for (double t : holding_times) holds_trailing_sole[i] |= std::abs(times_[i] - t) <= kSameTimeS;
     if (std::abs(times_[i] - mid_swing_s) <= kSameTimeS) mid_swing_point_ = i;
   }
@@ -202,6 +220,11 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
       for (int c = 0; c < kSoleCorners; ++c)
         point_row(i, rowHeight(nj) + c, ConstraintKind::kSwingHeight, -1, kLengthScaleM, "m");
     for (int c = 0; c < kSoleCorners; ++c) point_row(i, rowGap(nj) + c, ConstraintKind::kFootGap, -1, kLengthScaleM, "m");
+    if (std::isfinite(config.torso_tilt_max_rad))
+      for (int r = 0; r < kTorsoRows; ++r) point_row(i, rowTorso(nj) + r, ConstraintKind::kTorsoTilt, -1, 1.0, "(sin)");
+    if (std::isfinite(config.capture_margin_m))
+      for (int r = 0; r < (both_feet ? kCaptureRows : kSoleCorners); ++r)
+        point_row(i, rowCapture(nj) + r, ConstraintKind::kCapturePoint, -1, kLengthScaleM, "m");
     if (both_feet) {
       point_row(i, rowDoubleSupport(nj), ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
       point_row(i, rowDoubleSupport(nj) + 1, ConstraintKind::kFootLoad, -1, weight_n_, "N");
@@ -376,6 +399,46 @@ void StepProblem::evaluate(const double* x) {
       const AD y = swing.translation.y() + swing.rotation(1, 0) * dx + swing.rotation(1, 1) * dy;
       store(rowHeight(nj) + c, (AD(required_height) - z) / kLengthScaleM);
       store(rowGap(nj) + c, (AD(required_y) - y) / kLengthScaleM);
+    }
+    // The torso's z axis in the world: its x component is −sin(pitch), its y component cos(pitch)·sin(roll).
+    if (std::isfinite(config_.torso_tilt_max_rad)) {
+      const dynamics::Matrix3<AD>& torso = sol.base_pose.rotation;
+      const double sin_max = std::sin(config_.torso_tilt_max_rad);
+      store(rowTorso(nj) + 0, torso(2, 0) - sin_max);
+      store(rowTorso(nj) + 1, -torso(2, 0) - sin_max);
+      store(rowTorso(nj) + 2, torso(2, 1) - sin_max);
+      store(rowTorso(nj) + 3, -torso(2, 1) - sin_max);
+    }
+    if (std::isfinite(config_.capture_margin_m)) {
+      dynamics::Vector3<AD> com, com_velocity;
+      dynamics::centerOfMassState(s.biped.model, s.cd.data, com, com_velocity);
+      const AD omega = sqrt(AD(kGravityM_s2) / com.z());
+      const AD px = com.x() + com_velocity.x() / omega, py = com.y() + com_velocity.y() / omega;
+      const double x_room = half_l - config_.capture_margin_m, y_room = half_w - config_.capture_margin_m;
+      if (!both_feet) {  // inside the stance sole, shrunk
+        store(rowCapture(nj) + 0, (px - x_room) / kLengthScaleM);
+        store(rowCapture(nj) + 1, (-px - x_room) / kLengthScaleM);
+        store(rowCapture(nj) + 2, (py - y_room) / kLengthScaleM);
+        store(rowCapture(nj) + 3, (-py - y_room) / kLengthScaleM);
+      } else {
+        // Inside the hull of both shrunk soles: the stance sole's rectangle swept along the offset o to
+        // the trailing sole (their yaw differs by a few degrees at most; the dense check uses the exact
+        // hull). Its sides: the rectangle's four, moved out to whichever end of o lies further, and two
+        // parallel to o, at the rectangle's half-extent across o.
+        const AD ox = swing.translation.x(), oy = swing.translation.y();
+        const AD x_hi = (ox.value() > 0.0 ? ox : AD(0.0)) + x_room, x_lo = (ox.value() < 0.0 ? ox : AD(0.0)) - x_room;
+        const AD y_hi = (oy.value() > 0.0 ? oy : AD(0.0)) + y_room, y_lo = (oy.value() < 0.0 ? oy : AD(0.0)) - y_room;
+        store(rowCapture(nj) + 0, (px - x_hi) / kLengthScaleM);
+        store(rowCapture(nj) + 1, (x_lo - px) / kLengthScaleM);
+        store(rowCapture(nj) + 2, (py - y_hi) / kLengthScaleM);
+        store(rowCapture(nj) + 3, (y_lo - py) / kLengthScaleM);
+        const AD length = sqrt(ox * ox + oy * oy);
+        const AD nx = -oy / length, ny = ox / length;  // across o
+        const AD across = nx * (px - 0.5 * ox) + ny * (py - 0.5 * oy);
+        const AD half_across = x_room * (nx.value() >= 0.0 ? nx : AD(-nx)) + y_room * (ny.value() >= 0.0 ? ny : AD(-ny));
+        store(rowCapture(nj) + 4, (across - half_across) / kLengthScaleM);
+        store(rowCapture(nj) + 5, (-across - half_across) / kLengthScaleM);
+      }
     }
     const int re = rowEquality(nj);
     store(re + 0, swing.translation.z() / kLengthScaleM);

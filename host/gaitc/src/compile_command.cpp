@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <system_error>
 
@@ -117,6 +119,7 @@ const std::vector<OptionSpec> kOptions = {
     {"--no-report", "", false}, {"--double-support-s", "", true},
     {"--bvh-unit-m", "", true}, {"--reference", "", true},
     {"--no-check", "", false},  {"--check-strides", "", true},
+    {"--torso-tilt-max-deg", "", true}, {"--capture-margin-mm", "", true}, {"--crouch-deg", "", true},
 };
 
 // The physics check's default length: enough strides to see whether a gait settles into its rhythm, few
@@ -195,6 +198,24 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
       throw OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
     options.step.zmp_margin_m = *v / kMillimetresPerMetre;
   }
+  // The robustness bounds: a number, or off.
+  const auto bound_or_off = [&](const char* name) -> std::optional<double> {
+    if (arguments.value(name) == std::optional<std::string>("off")) return std::numeric_limits<double>::quiet_NaN();
+    return arguments.positive_number(name);
+  };
+  if (const auto v = bound_or_off("--torso-tilt-max-deg"))
+    options.step.torso_tilt_max_rad = std::isnan(*v) ? std::numeric_limits<double>::infinity() : gait::rad_from_deg(*v);
+  if (const auto v = bound_or_off("--capture-margin-mm")) {
+    const gait::robot::Leg& leg = robot.legs[gait::robot::kRightLeg];
+    const double half_sole_mm = 0.5 * std::min(leg.sole_length_m, leg.sole_width_m) * kMillimetresPerMetre;
+    if (*v >= half_sole_mm)
+      throw OptionError("--capture-margin-mm", format("must be less than %.1f mm, half the sole's width", half_sole_mm));
+    options.step.capture_margin_m = std::isnan(*v) ? -std::numeric_limits<double>::infinity() : *v / kMillimetresPerMetre;
+  }
+  if (const auto v = arguments.value("--crouch-deg")) options.crouch_rad = gait::rad_from_deg(std::stod(*v));
+  if (std::isfinite(options.step.capture_margin_m) && !(options.step.double_support_s > 0.0))
+    throw OptionError("--capture-margin-mm", "needs a double-support phase (--double-support-s S): the capture point "
+                                             "cannot jump from one sole to the other; 'off' drops the margin");
   options.tick_us = layout.tick_us;
   options.table_name = layout.name;
   return options;

@@ -27,6 +27,26 @@ const Vector3<Scalar>& centerOfMass(const ModelTpl<Scalar>& model, DataTpl<Scala
   return data.com_m;
 }
 
+/// The centre of mass (m) and its velocity (m/s) in the world, from the placements data.oMi and the body
+/// velocities data.v (body frame, linear part first) that a dynamics pass left: no kinematics of its own,
+/// so it costs one sum over the bodies after contactInverseDynamics.
+template <typename Scalar>
+void centerOfMassState(const ModelTpl<Scalar>& model, const DataTpl<Scalar>& data, Vector3<Scalar>& com_m,
+                       Vector3<Scalar>& com_velocity_m_s) {
+  Scalar mass_kg(0);
+  Vector3<Scalar> moment = Vector3<Scalar>::Zero(), momentum = Vector3<Scalar>::Zero();
+  for (std::size_t i = 0; i < model.bodies.size(); ++i) {
+    const InertiaTpl<Scalar>& inertia = model.bodies[i].inertia;
+    const Vector6<Scalar>& v = data.v[i];
+    mass_kg += inertia.mass_kg;
+    moment += inertia.mass_kg * data.oMi[i].act(inertia.com_m);
+    const Vector3<Scalar> point_velocity = v.template head<3>() + cross(Vector3<Scalar>(v.template tail<3>()), inertia.com_m);
+    momentum += inertia.mass_kg * (data.oMi[i].rotation * point_velocity);
+  }
+  com_m = moment / mass_kg;
+  com_velocity_m_s = momentum / mass_kg;
+}
+
 /// World Jacobian of the centre of mass (3 x nv), stored in data.Jcom; data.com_m is updated too.
 template <typename Scalar>
 const Matrix3X<Scalar>& centerOfMassJacobian(const ModelTpl<Scalar>& model, DataTpl<Scalar>& data,

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ struct CheckLimits {
   double foot_gap_m = 0.0;
   double ground_tolerance_m = kGroundToleranceM;
   double ground_tilt_rad = dynamics::ContactTolerances().ground_tilt_rad;
+  double torso_tilt_max_rad = std::numeric_limits<double>::infinity();  ///< checked when finite
+  double capture_margin_m = -std::numeric_limits<double>::infinity();  ///< checked when finite
   /// The limits a StepConfig asks for (without its optimiser margins).
   static CheckLimits from_config(const StepConfig& config, double weight_n);
 };
@@ -44,9 +47,9 @@ struct CheckLimits {
 /// The joint state (model order) at stride time t, and which sole is the stance sole.
 using StateFn = std::function<dynamics::Support(double t_s, double* q_b, double* qd_b, double* qdd_b)>;
 
-/// The constraints the dense check evaluates, in the order of DenseCheck::checks. The last two are checked
-/// only with a double-support phase. The refinement (runFilter) tightens the optimiser's margin of each
-/// failed kind that has one, so a new kind must say there whether it has.
+/// The constraints the dense check evaluates, in the order of DenseCheck::checks. The refinement (runFilter) tightens the optimiser's margin of each
+/// failed kind that has one, so a new kind must say there whether it has. The trailing sole's two are
+/// checked only with a double-support phase, the torso and the capture point only when the limits ask.
 enum class CheckKind {
   kTorque,                        ///< |Γ| of every joint ≤ Γ_max (N·m)
   kNormalForce,                   ///< both feet's normal force ≥ F_min (N)
@@ -61,8 +64,10 @@ enum class CheckKind {
   kSwingSoleTiltAtStepEnds,       ///< its tilt there ≤ the ground tilt tolerance (rad)
   kTrailingSoleDrift,             ///< how far the trailing sole creeps in double support ≤ kTrailingSoleDriftM (m)
   kTrailingSoleTurn,              ///< how far it turns there ≤ the ground tilt tolerance (rad)
+  kTorsoTilt,                     ///< the torso's pitch and roll from upright ≤ the bound (rad)
+  kCapturePoint,                  ///< the capture point's distance inside the support ≥ the margin (m)
 };
-constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kTrailingSoleTurn) + 1;
+constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kCapturePoint) + 1;
 
 /// The name of a check everywhere it is shown: report.json ("checks"[].name, which
 /// tools/plot_filter_report.py and other consumers read), DenseCheck::failure_text() and so the filter's
@@ -113,6 +118,8 @@ struct DenseCheck {
   std::vector<double> zmp_x_m, zmp_y_m;        ///< in the stance (double support: the leading) sole's frame
   std::vector<double> normal_force_n, tangential_force_n;  ///< both feet's sum in double support
   std::vector<double> torso_pitch_rad, torso_roll_rad;
+  /// The capture point c + ċ·√(c_z/g), in the same frame as the ZMP.
+  std::vector<double> capture_x_m, capture_y_m;
   /// In double support: the trailing sole's centre in the leading sole's frame (NaN otherwise), for
   /// drawing the support polygon.
   std::vector<double> trailing_x_m, trailing_y_m, trailing_yaw_rad;

@@ -35,6 +35,8 @@ struct FilterOptions {
   StepConfig step;
   SolverOptions solver;
   int refinements = kDefaultRefinements;
+  /// Knee flexion added to the human reference (RetargetReference): how low the robot walks.
+  double crouch_rad = 0.0;
   std::uint16_t tick_us = GT_TICK_US_MAX;  ///< the table's control tick (the format's slowest, 125 Hz)
   std::string table_name;
 };

@@ -17,7 +17,11 @@ class RetargetReference {
  public:
   /// \param[in] step_s the filter's step T: the retarget's stride is stretched to 2T.
   /// Throws std::invalid_argument if a model joint has no trajectory.
-  RetargetReference(const retarget::RobotTrajectory& trajectory, const robot::Robot& robot, double step_s);
+  /// \param[in] crouch_rad knee flexion added to the human's, with the hip and ankle pitch turned back by
+  /// half of it each (crouchOffset), so the torso and soles keep their attitude and only the hips sink:
+  /// the robot's posture, which the human's straight knees do not give it.
+  RetargetReference(const retarget::RobotTrajectory& trajectory, const robot::Robot& robot, double step_s,
+                    double crouch_rad = 0.0);
 
   double step_s() const { return step_s_; }
   /// Retarget time per filter time: retarget stride / (2T).
@@ -34,6 +38,11 @@ class RetargetReference {
   double time_scale_;
   std::vector<const retarget::PeriodicSpline*> splines_;  // model order
   std::array<int, kFilteredJointCount> leg_model_index_{};
+  std::vector<double> offset_rad_;  // model order: the crouch
 };
+
+/// The crouch direction: a leg joint's share of a crouch of knee flexion c is crouchOffset(joint) · c
+/// (hip pitch and ankle pitch −½, knee 1, the rest 0), which keeps the torso and the sole parallel.
+double crouchOffset(robot::LegJoint joint);
 
 }  // namespace gait::filter

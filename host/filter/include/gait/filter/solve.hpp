@@ -16,8 +16,10 @@ namespace gait::filter {
 
 struct SolverOptions {
   int max_evaluations = 400;  ///< objective evaluations (SLSQP: about one per line-search step)
-  /// A scaled constraint row counts as met within this (1e-5 of Γ_max, of m·g, or of a centimetre).
-  double feasibility_tolerance = 1e-5;
+  /// A scaled constraint row counts as met within this: 1e-3 of Γ_max², of m·g, of a centimetre (10 µm)
+  /// or of a radian, far inside the dense check's tolerances, which then judges the table by the
+  /// physical limits. SLSQP often stalls a little above 1e-4 on the trailing sole's equalities.
+  double feasibility_tolerance = 1e-3;
   double ftol_rel = 1e-8;  ///< relative cost change that ends the search
   double xtol_rel = 1e-7;  ///< relative step in the control points that ends the search
 };

@@ -43,6 +43,7 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,6 +71,11 @@ constexpr double kGravityM_s2 = 9.81;
 
 /// AX-12A stall torque (ROBOTIS e-manual), the paper's Γmax; the URDF carries the same effort limit.
 constexpr double kAx12StallTorqueNm = 1.5;
+
+/// The filter's robustness bounds (issue 14), off by default until a default set of them gives gaits
+/// that walk in the physics check (see the README's "Gaits that walk" for what they give today).
+constexpr double kTorsoTiltUnboundedRad = std::numeric_limits<double>::infinity();
+constexpr double kCaptureMarginOffM = -std::numeric_limits<double>::infinity();
 
 struct StepConfig {
   double step_s = 1.0;          ///< T, the duration of one single-support step
@@ -107,6 +113,19 @@ struct StepConfig {
   /// contactInverseDynamics does (least |Γ|²), and each foot's centre of pressure stays inside its own
   /// sole shrunk by the ZMP margin, so the ZMP stays inside their convex hull (paper (v)).
   double double_support_s = 0.0;
+  /// The torso's tilt from upright, pitch or roll, at most this at every collocation point (rows
+  /// |R_wt(2,0)| ≤ sin and |R_wt(2,1)| ≤ sin on the torso's attitude in the stance sole's frame).
+  /// Without it the joint-space cost leans the torso wherever the human ankle puts it (20–29° on the
+  /// Bioloid), and such a gait falls from standing; infinity leaves it free, as in the paper.
+  double torso_tilt_max_rad = kTorsoTiltUnboundedRad;
+  /// The capture point ξ = c + ċ/ω, ω = √(g / c_z), stays this far inside the support: in single support
+  /// inside the stance sole shrunk by the margin, so that the robot could stop on it at any instant; in
+  /// double support inside the convex hull of both shrunk soles (the stance sole's rectangle swept to the
+  /// trailing sole: six sides). It needs a double-support phase (the capture point cannot jump from one
+  /// sole to the other).
+  /// −infinity: off (the paper's ZMP-only gait, which starts only with the momentum it plans); a
+  /// negative margin lets it out by that much (the filter's continuation starts there).
+  double capture_margin_m = kCaptureMarginOffM;
   /// Weight w_s of the acceleration regulariser (see the file comment); 0 disables it. A small value
   /// (1e-5) smooths the torque between collocation points at a negligible tracking cost.
   double smoothing_weight = 0.0;
@@ -132,6 +151,8 @@ enum class ConstraintKind {
   kSwingFlat,         ///< swing sole tilt component at t = 0 (rad)
   kFootLoad,          ///< −F_n of one foot in double support: the split may not pull on the ground (N)
   kTrailingSoleFixed, ///< trailing sole's move from its t = 0 placement in double support (m, rad)
+  kTorsoTilt,         ///< |sin| of the torso's pitch or roll component − sin(bound)
+  kCapturePoint,      ///< capture point beyond its support rectangle shrunk by the margin (m)
 };
 const char* constraintKindName(ConstraintKind kind);
 
