@@ -263,6 +263,23 @@ TEST(Filter, TaskSpaceReferenceKeepsTheTorsoUpright) {
   EXPECT_GT(joint_span, 2.0 * task_span);
 }
 
+// Protects the torso bound: with it, the joint reference (whose torso leans 12–17° with the human ankle)
+// filters into a gait whose torso stays within the bound at every 1 kHz sample of the played table, and
+// the dense check names the bound among its checks.
+TEST(Filter, TorsoBoundHoldsOnThePlayedTable) {
+  filter::FilterOptions options;
+  options.step.torso_tilt_max_rad = rad_from_deg(5.0);
+  const filter::FilterResult r = filter::runFilter(inputs().robot, inputs().raw, options);
+  ASSERT_TRUE(r.passed) << r.failure;
+  ASSERT_NE(r.check.find(filter::CheckKind::kTorsoTilt), nullptr);
+  EXPECT_TRUE(r.check.find(filter::CheckKind::kTorsoTilt)->passed());
+  for (const double angle : {r.check.min_torso_pitch_rad, r.check.max_torso_pitch_rad, r.check.min_torso_roll_rad,
+                             r.check.max_torso_roll_rad})
+    EXPECT_LE(std::abs(angle), rad_from_deg(5.0));
+  // The unbounded filter leans further than that: the bound is not idle.
+  EXPECT_GT(std::max(-builtinResult().check.min_torso_pitch_rad, builtinResult().check.max_torso_pitch_rad), rad_from_deg(10.0));
+}
+
 // Protects determinism: the same input gives a byte-identical table.
 TEST(Filter, SameInputGivesByteIdenticalTable) {
   const filter::FilterResult& first = builtinResult();

@@ -555,5 +555,13 @@ TEST(GaitcCli, UsageErrorsAreExitTwo) {
                         kExitUsage, "--double-support-s: must be shorter than half the step (0.400 s)");
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--reference", "pose", "-o", "x.gtbl"}, dir), kExitUsage,
                         "--reference: must be joint or task, found 'pose'");
+  // The capture point cannot move from one sole to the other at an instantaneous change of support.
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--capture-margin-mm", "5", "-o", "x.gtbl"}, dir), kExitUsage,
+                        "--capture-margin-mm: needs a double-support phase (--double-support-s S)");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--double-support-s", "0.2", "--capture-margin-mm", "31",
+                               "-o", "x.gtbl"}, dir),
+                        kExitUsage, "--capture-margin-mm: must be less than 30.5 mm");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--torso-tilt-max-deg", "upright", "-o", "x.gtbl"}, dir),
+                        kExitUsage, "--torso-tilt-max-deg: expected a positive number, found 'upright'");
   EXPECT_TRUE(files_in(dir).empty());
 }

@@ -73,6 +73,13 @@ const char* const kHelp =
     "  --torque-max-nm G      servo torque limit (default 1.5, the AX-12A stall torque)\n"
     "  --mu M                 friction coefficient (default 0.5)\n"
     "  --zmp-margin-mm D      distance the ZMP keeps from the sole's edge (default 5)\n"
+    "  --torso-tilt-max-deg D the torso's pitch and roll stay within D of upright (default: off, the\n"
+    "                         paper's filter, which leans the torso as the human ankle does)\n"
+    "  --capture-margin-mm D  the capture point (CoM + CoM velocity / omega) stays D inside the stance\n"
+    "                         sole in single support and inside both soles' hull in double support, so\n"
+    "                         the robot could stop at any instant; needs --double-support-s (default: off)\n"
+    "  --crouch-deg D         bend the reference's knees by D more, hip and ankle pitch back by D/2 each:\n"
+    "                         the torso and soles keep their attitude, the hips sink (default 0)\n"
     "  --report DIR           the filter report's directory (default: TABLE with its extension replaced\n"
     "                         by .report, beside it: walk.gtbl -> walk.report/; DIR is created, its\n"
     "                         parent must exist). It holds report.json (deviation, torques, ZMP, friction,\n"
@@ -212,7 +219,7 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
       throw OptionError("--capture-margin-mm", format("must be less than %.1f mm, half the sole's width", half_sole_mm));
     options.step.capture_margin_m = std::isnan(*v) ? -std::numeric_limits<double>::infinity() : *v / kMillimetresPerMetre;
   }
-  if (const auto v = arguments.value("--crouch-deg")) options.crouch_rad = gait::rad_from_deg(std::stod(*v));
+  if (const auto v = arguments.positive_number("--crouch-deg")) options.crouch_rad = gait::rad_from_deg(*v);
   if (std::isfinite(options.step.capture_margin_m) && !(options.step.double_support_s > 0.0))
     throw OptionError("--capture-margin-mm", "needs a double-support phase (--double-support-s S): the capture point "
                                              "cannot jump from one sole to the other; 'off' drops the margin");
