@@ -124,13 +124,16 @@ TEST(StepProblem, DoubleSupportGradientsMatchFiniteDifferences) {
 }
 
 // Protects the robustness rows' gradients: the torso's tilt and the capture point (centre of mass and its
-// velocity, ω from its height) in single support and inside the six-sided hull in double support.
+// velocity, ω from its height) in single support and inside the six-sided hull in double support, and
+// the posture terms of the cost.
 TEST(StepProblem, RobustnessGradientsMatchFiniteDifferences) {
   filter::StepConfig config;
   config.collocation_points = 5;
   config.double_support_s = 0.2;
   config.torso_tilt_max_rad = 0.1;
   config.capture_margin_m = 0.01;
+  config.capture_weight = 100.0;
+  config.torso_weight = 1.0;
   const auto [worst_ineq, worst_eq] = jacobianErrors(config);
   EXPECT_LT(worst_ineq, 1e-5);
   EXPECT_LT(worst_eq, 1e-5);
@@ -297,7 +300,7 @@ TEST(DenseCheck, KindNamesAreTheReportNames) {
       "torque", "normal_force", "friction_ratio", "zmp_margin", "joint_position_beyond_limit",
       "joint_speed_over_limit", "swing_sole_height", "swing_clearance_mid_step", "foot_gap",
       "swing_sole_off_ground_at_step_ends", "swing_sole_tilt_at_step_ends", "trailing_sole_drift",
-      "trailing_sole_turn", "torso_tilt", "capture_point_margin"};
+      "trailing_sole_turn", "torso_tilt", "capture_point_margin", "servo_drive"};
   ASSERT_EQ(names.size(), filter::kCheckKindCount);
   for (std::size_t k = 0; k < filter::kCheckKindCount; ++k)
     EXPECT_EQ(filter::checkKindName(static_cast<filter::CheckKind>(k)), names[k]) << k;
@@ -362,6 +365,9 @@ TEST(DenseCheck, ReportNamesEachCheckByItsKind) {
   EXPECT_EQ(plain.find(filter::CheckKind::kTrailingSoleDrift), nullptr);
   EXPECT_EQ(plain.find(filter::CheckKind::kTorsoTilt), nullptr);
   EXPECT_EQ(plain.find(filter::CheckKind::kCapturePoint), nullptr);
+  filter::StepConfig rigid;
+  rigid.servo_damping_nm_s_per_rad = 0.0;  // the paper's |Γ| ≤ Γ_max alone
+  EXPECT_EQ(denseCheckOfTheReference(rigid).find(filter::CheckKind::kServoDrive), nullptr);
 }
 
 // The margin the refinement tightens for a failed check of each kind: its value in a StepConfig, and +1
@@ -370,7 +376,8 @@ TEST(DenseCheck, ReportNamesEachCheckByItsKind) {
 std::pair<double filter::StepConfig::*, int> tightenedMargin(filter::CheckKind kind) {
   using C = filter::StepConfig;
   switch (kind) {
-    case filter::CheckKind::kTorque: return {&C::torque_margin, +1};
+    case filter::CheckKind::kTorque:
+    case filter::CheckKind::kServoDrive: return {&C::torque_margin, +1};
     case filter::CheckKind::kNormalForce: return {&C::min_normal_force_fraction, +1};
     case filter::CheckKind::kFrictionRatio: return {&C::mu, -1};
     case filter::CheckKind::kZmpMargin: return {&C::zmp_margin_m, +1};
@@ -422,7 +429,7 @@ TEST(Filter, TighteningReactsToEachFailedCheckKind) {
       }
       const double change = direction * (after.*margin - before.*margin);
       // Torque and normal force grow by the excess relative to their limit and the weight.
-      const double least = kind == filter::CheckKind::kTorque        ? excess / failed.limit
+      const double least = kind == filter::CheckKind::kTorque || kind == filter::CheckKind::kServoDrive ? excess / failed.limit
                            : kind == filter::CheckKind::kNormalForce ? excess / weight_n
                                                                      : excess;
       EXPECT_GT(change, least) << filter::checkKindName(kind);
@@ -435,6 +442,32 @@ TEST(Filter, TighteningReactsToEachFailedCheckKind) {
     for (double filter::StepConfig::*margin : margins)
       EXPECT_EQ(unchanged.*margin, before.*margin) << filter::checkKindName(kind) << " passed";
   }
+}
+
+// Protects the refinement's end: a ZMP or capture-point check failed by more than the sole has tightens its
+// margin only to short of the sole's half width, so the next round is still a valid step problem (which
+// then fails its check and is reported) rather than one the step model rejects.
+TEST(Filter, TighteningKeepsPartOfTheSole) {
+  filter::StepConfig config = withRobotSoles(filter::StepConfig());
+  config.double_support_s = 0.2;
+  config.capture_margin_m = 0.01;
+  filter::DenseCheck check;
+  for (const filter::CheckKind kind : {filter::CheckKind::kZmpMargin, filter::CheckKind::kCapturePoint}) {
+    filter::ConstraintCheck failed;
+    failed.kind = kind;
+    failed.upper = false;
+    failed.limit = 0.005;
+    failed.worst = -0.1;  // 105 mm outside: more than the whole sole
+    check.checks.push_back(failed);
+  }
+  for (int round = 0; round < 3; ++round) filter::tighten(config, check, 20.0);
+  const double half_sole_m = 0.5 * std::min(config.sole_length_m, config.sole_width_m);
+  EXPECT_LT(config.zmp_margin_m, half_sole_m);
+  EXPECT_LT(config.capture_margin_m, half_sole_m);
+  EXPECT_GT(config.zmp_margin_m, 0.5 * half_sole_m);
+  const Inputs& in = inputs();
+  const filter::RetargetReference reference(in.raw, in.robot, config.step_s);
+  EXPECT_NO_THROW(filter::StepProblem(in.robot, config, reference.step_function()));
 }
 
 // Protects the failure path: an impossible torque limit gives no table and names the failing constraint.

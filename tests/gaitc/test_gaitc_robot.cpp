@@ -121,9 +121,9 @@ TEST(GaitcRobot, ProjectTablesKeepTheirCrcs) {
     std::string motion;
     std::uint32_t crc32;
   } pinned[] = {
-      {"builtin", 0xb5aa9b2cu},
-      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0x77fd6978u},
-      {reference_file("data/c3d/walking5.c3d"), 0xc86524ecu},
+      {"builtin", 0x74bc7021u},
+      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0xe7ccda8eu},
+      {reference_file("data/c3d/walking5.c3d"), 0xa2af688fu},
   };
   for (std::size_t k = 0; k < std::size(pinned); ++k) {
     const std::string name = "walk" + std::to_string(k);

@@ -38,6 +38,7 @@ constexpr KindSpec kKindSpecs[] = {
     {CheckKind::kTrailingSoleTurn, "trailing_sole_turn", "rad", true},
     {CheckKind::kTorsoTilt, "torso_tilt", "rad", true},
     {CheckKind::kCapturePoint, "capture_point_margin", "m", false},
+    {CheckKind::kServoDrive, "servo_drive", "N·m", true},
 };
 constexpr bool specsInKindOrder() {
   for (std::size_t k = 0; k < std::size(kKindSpecs); ++k)
@@ -113,6 +114,7 @@ CheckLimits CheckLimits::from_config(const StepConfig& config, double weight_n) 
   limits.swing_clearance_m = config.swing_clearance_m;
   limits.foot_gap_m = config.foot_gap_m;
   limits.torso_tilt_max_rad = config.torso_tilt_max_rad;
+  limits.servo_damping_nm_s_per_rad = config.servo_damping_nm_s_per_rad;
   limits.capture_margin_m = config.capture_margin_m;
   return limits;
 }
@@ -166,6 +168,7 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
   Tracker turn = tracker(CheckKind::kTrailingSoleTurn, limits.ground_tilt_rad);
   Tracker torso_tilt = tracker(CheckKind::kTorsoTilt, limits.torso_tilt_max_rad);
   Tracker capture = tracker(CheckKind::kCapturePoint, limits.capture_margin_m);
+  Tracker drive = tracker(CheckKind::kServoDrive, limits.torque_max_nm);
 
   DenseCheck out;
   out.joint_names.resize(nj);
@@ -246,6 +249,7 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     for (int m = 0; m < nj; ++m) {
       const auto& body = model.bodies[m + 1];
       torque.add(std::abs(s.tau_nm[m]), t, body.joint_name);
+      drive.add(std::abs(s.tau_nm[m] + limits.servo_damping_nm_s_per_rad * qd[m]), t, body.joint_name);
       out.max_torque_ratio[m] = std::max(out.max_torque_ratio[m], std::abs(s.tau_nm[m]) / limits.torque_max_nm);
       position.add(std::max(q[m] - body.upper_rad, body.lower_rad - q[m]), t, body.joint_name);
       velocity.add(std::abs(qd[m]) - body.velocity_rad_s, t, body.joint_name);
@@ -336,6 +340,7 @@ DenseCheck denseCheck(const dynamics::Biped& biped, const CheckLimits& limits, d
     for (Tracker* t : {&drift, &turn}) out.checks.push_back(t->check);
   if (std::isfinite(limits.torso_tilt_max_rad)) out.checks.push_back(torso_tilt.check);
   if (std::isfinite(limits.capture_margin_m)) out.checks.push_back(capture.check);
+  if (limits.servo_damping_nm_s_per_rad > 0.0) out.checks.push_back(drive.check);
   return out;
 }
 

@@ -30,6 +30,8 @@ constexpr double kTighteningFraction = 0.02;
 /// requested one would no longer describe the robot, only the optimiser's struggle.
 constexpr double kTorqueMarginMax = 0.9;
 constexpr double kFrictionFloorFraction = 0.1;
+/// The ZMP and capture-point margins tighten to at most this share of the sole's half width.
+constexpr double kSoleMarginMaxFraction = 0.9;
 /// Fresh SLSQP starts from a stalled iterate, while its largest violation (scaled rows) is below
 /// kRestartViolationMax, i.e. nearly feasible; a far-off iterate goes to the crouch start instead.
 constexpr int kStalledRestarts = 4;
@@ -80,15 +82,20 @@ std::vector<StepConfig> continuationStages(const StepConfig& target) {
 }  // namespace
 
 void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
+  // A sole margin stops short of leaving no sole: the next round then fails its check again, and the
+  // filter reports that check, rather than a margin the step model rejects.
+  const double sole_margin_max_m = kSoleMarginMaxFraction * 0.5 * std::min(config.sole_length_m, config.sole_width_m);
+  const auto capped = [&](double margin_m) { return std::min(margin_m, sole_margin_max_m); };
   for (const ConstraintCheck& c : check.checks) {
     if (c.passed()) continue;
     const double excess = c.excess();
     const double length_step_m = excess + kTighteningFraction * config.sole_width_m;
     switch (c.kind) {
       case CheckKind::kTorque:
+      case CheckKind::kServoDrive:
         config.torque_margin = std::min(kTorqueMarginMax, config.torque_margin + excess / c.limit + kTighteningFraction);
         break;
-      case CheckKind::kZmpMargin: config.zmp_margin_m += length_step_m; break;
+      case CheckKind::kZmpMargin: config.zmp_margin_m = capped(config.zmp_margin_m + length_step_m); break;
       case CheckKind::kFrictionRatio:
         config.mu = std::max(kFrictionFloorFraction * config.mu, config.mu - excess - kTighteningFraction * config.mu);
         break;
@@ -96,7 +103,7 @@ void tighten(StepConfig& config, const DenseCheck& check, double weight_n) {
       case CheckKind::kSwingSoleHeight: config.swing_height_margin_m += length_step_m; break;
       case CheckKind::kSwingClearanceMidStep: config.swing_clearance_m += length_step_m; break;
       case CheckKind::kFootGap: config.foot_gap_m += length_step_m; break;
-      case CheckKind::kCapturePoint: config.capture_margin_m += length_step_m; break;
+      case CheckKind::kCapturePoint: config.capture_margin_m = capped(config.capture_margin_m + length_step_m); break;
       case CheckKind::kTorsoTilt:
         config.torso_tilt_max_rad = std::max(kTighteningFraction * config.torso_tilt_max_rad,
                                              config.torso_tilt_max_rad - excess - kTighteningFraction * c.limit);

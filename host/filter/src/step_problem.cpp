@@ -101,7 +101,10 @@ constexpr int kTorsoRows = 4;
 constexpr int kCaptureRows = 6;  // 4 in single support
 int rowTorso(int nj) { return rowDoubleSupport(nj) + kDoubleSupportRows; }
 int rowCapture(int nj) { return rowTorso(nj) + kTorsoRows; }
-int rowEquality(int nj) { return rowCapture(nj) + kCaptureRows; }
+// Values for the posture cost, no constraint: the capture point (x, y) and the torso's R(2,0), R(2,1).
+constexpr int kPostureRows = 4;
+int rowPosture(int nj) { return rowCapture(nj) + kCaptureRows; }
+int rowEquality(int nj) { return rowPosture(nj) + kPostureRows; }
 int pointRows(int nj) { return rowEquality(nj) + kSolePlacementRows; }
 // The placement rows that are differences from point 0's (x, y, yaw); the others are absolute.
 constexpr int kFirstRelativePlacementRow = 3;
@@ -200,35 +203,42 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
   // SLSQP's least-squares subproblem, most of the solve's time, a third cheaper; the row's gradient
   // vanishes only at Γ = 0, far from the limit.
   const double torque_scale = config.torque_max_nm * config.torque_max_nm;
-  const auto point_row = [&](int i, int local, ConstraintKind kind, int joint, double scale, const char* unit) {
-    inequality_info_.push_back({kind, joint, times_[i], scale, unit});
-    inequality_rows_.push_back(i * rows_per_point_ + local);
+  // Point p < points is collocation point p; p >= points is the mirrored step's, T later.
+  const auto point_row = [&](int p, int local, ConstraintKind kind, int joint, double scale, const char* unit) {
+    const int i = p % points;
+    inequality_info_.push_back({kind, joint, times_[i] + (p >= points ? T : 0.0), scale, unit});
+    inequality_rows_.push_back(p * rows_per_point_ + local);
   };
-  for (int i = 0; i < points; ++i) {
+  // Each point twice: the step as planned (right stance) and its mirror image E q(t), the next step (left
+  // stance), which the stride plays; the robot is not left–right symmetric (the torso's centre of mass
+  // lies 7.9 mm right of its middle), so the mirrored step meets its limits only if it is checked too.
+  const int evaluated_points = 2 * points;
+  for (int p = 0; p < evaluated_points; ++p) {
+    const int i = p % points;
     const bool both_feet = in_double_support(i);
-    point_row(i, kRowNormal, ConstraintKind::kNormalForce, -1, weight_n_, "N");
-    point_row(i, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
+    point_row(p, kRowNormal, ConstraintKind::kNormalForce, -1, weight_n_, "N");
+    point_row(p, kRowFriction, ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
     for (int j = 0; j < kFilteredJointCount; ++j) {
       const int m = leg_model_index_[j];
-      point_row(i, kRowTorque + m, ConstraintKind::kTorque, m, torque_scale, "(N·m)² (Γ²−Γlim²)");
+      point_row(p, kRowTorque + m, ConstraintKind::kTorque, m, torque_scale, "(N·m)² (Γ²−Γlim²)");
     }
     for (int c = 0; c < (both_feet ? 2 : 1) * kSoleCorners; ++c)
-      point_row(i, rowZmp(nj) + c, ConstraintKind::kZmp, -1, kLengthScaleM, "m");
+      point_row(p, rowZmp(nj) + c, ConstraintKind::kZmp, -1, kLengthScaleM, "m");
     // The swing sole is on the ground (equalities) at the step's ends and in double support.
     const bool swing_on_ground = both_feet || i == 0 || i == points - 1;
     if (!swing_on_ground)
       for (int c = 0; c < kSoleCorners; ++c)
-        point_row(i, rowHeight(nj) + c, ConstraintKind::kSwingHeight, -1, kLengthScaleM, "m");
-    for (int c = 0; c < kSoleCorners; ++c) point_row(i, rowGap(nj) + c, ConstraintKind::kFootGap, -1, kLengthScaleM, "m");
+        point_row(p, rowHeight(nj) + c, ConstraintKind::kSwingHeight, -1, kLengthScaleM, "m");
+    for (int c = 0; c < kSoleCorners; ++c) point_row(p, rowGap(nj) + c, ConstraintKind::kFootGap, -1, kLengthScaleM, "m");
     if (std::isfinite(config.torso_tilt_max_rad))
-      for (int r = 0; r < kTorsoRows; ++r) point_row(i, rowTorso(nj) + r, ConstraintKind::kTorsoTilt, -1, 1.0, "(sin)");
+      for (int r = 0; r < kTorsoRows; ++r) point_row(p, rowTorso(nj) + r, ConstraintKind::kTorsoTilt, -1, 1.0, "(sin)");
     if (std::isfinite(config.capture_margin_m))
       for (int r = 0; r < (both_feet ? kCaptureRows : kSoleCorners); ++r)
-        point_row(i, rowCapture(nj) + r, ConstraintKind::kCapturePoint, -1, kLengthScaleM, "m");
+        point_row(p, rowCapture(nj) + r, ConstraintKind::kCapturePoint, -1, kLengthScaleM, "m");
     if (both_feet) {
-      point_row(i, rowDoubleSupport(nj), ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
-      point_row(i, rowDoubleSupport(nj) + 1, ConstraintKind::kFootLoad, -1, weight_n_, "N");
-      point_row(i, rowDoubleSupport(nj) + 2, ConstraintKind::kFootLoad, -1, weight_n_, "N");
+      point_row(p, rowDoubleSupport(nj), ConstraintKind::kFriction, -1, weight_n_, "N (|Ft|²−μ²Fn² over mg)");
+      point_row(p, rowDoubleSupport(nj) + 1, ConstraintKind::kFootLoad, -1, weight_n_, "N");
+      point_row(p, rowDoubleSupport(nj) + 2, ConstraintKind::kFootLoad, -1, weight_n_, "N");
     }
   }
   for (int j = 0; j < kFilteredJointCount; ++j) {
@@ -283,8 +293,8 @@ StepProblem::StepProblem(const robot::Robot& robot, const StepConfig& config, co
   quad_.resize(K * K);
   for (int e = 0; e < K * K; ++e) quad_[e] = gram_[e] + config.smoothing_weight * t4 * accel_gram[e];
 
-  point_value_.assign(static_cast<std::size_t>(points) * rows_per_point_, 0.0);
-  point_deriv_.assign(static_cast<std::size_t>(points) * rows_per_point_ * kStateDerivs, 0.0);
+  point_value_.assign(static_cast<std::size_t>(evaluated_points) * rows_per_point_, 0.0);
+  point_deriv_.assign(static_cast<std::size_t>(evaluated_points) * rows_per_point_ * kStateDerivs, 0.0);
   cached_x_.assign(n, 0.0);
   g_buffer_.assign(inequality_count(), 0.0);
   h_buffer_.assign(equality_count(), 0.0);
@@ -333,26 +343,33 @@ void StepProblem::evaluate(const double* x) {
     s.qd[m] = AD(0.0, Derivs::Zero());
     s.qdd[m] = AD(0.0, Derivs::Zero());
   }
-  for (int i = 0; i < points; ++i) {
+  for (int p = 0; p < 2 * points; ++p) {
+    const int i = p % points;
+    // The mirrored step: joint m takes E q's value, q[mirror[m]]; in single support the left sole stands
+    // at the world origin and the right one swings on its −y side.
+    const bool mirrored = p >= points;
     const BasisSample& b = basis_[i];
     for (int j = 0; j < kFilteredJointCount; ++j) {
       double v[3] = {0.0, 0.0, 0.0};
       for (int d = 0; d < 3; ++d)
         for (int a = 0; a < kSpanBasisCount; ++a) v[d] += b.value[d][a] * x[j * K + b.first + a];
-      const int m = leg_model_index_[j];
+      const int m = mirrored ? mirror_[leg_model_index_[j]] : leg_model_index_[j];
       s.q[m] = AD(v[0], kStateDerivs, j);
       s.qd[m] = AD(v[1], kStateDerivs, kFilteredJointCount + j);
       s.qdd[m] = AD(v[2], kStateDerivs, 2 * kFilteredJointCount + j);
     }
     const bool both_feet = in_double_support(i);
+    const bool left_stance = mirrored && !both_feet;
     const auto& sol = both_feet ? dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kDouble, s.stance,
                                                                     s.q, s.qd, s.qdd,
                                                                     dynamics::ContactTolerances::unchecked())
-                                : dynamics::contactInverseDynamics(s.biped, s.cd, dynamics::Support::kRight, s.stance,
-                                                                    s.q, s.qd, s.qdd);
-    const dynamics::Vector6<AD>& w = sol.right.wrench_world;  // at the world origin = the right sole centre
-    double* value = &point_value_[static_cast<std::size_t>(i) * rows_per_point_];
-    double* deriv = &point_deriv_[static_cast<std::size_t>(i) * rows_per_point_ * kStateDerivs];
+                                : dynamics::contactInverseDynamics(s.biped, s.cd,
+                                                                    left_stance ? dynamics::Support::kLeft : dynamics::Support::kRight,
+                                                                    s.stance, s.q, s.qd, s.qdd);
+    // The foot at the world origin (the stance sole; in double support the right one) and the other.
+    const dynamics::Vector6<AD>& w = left_stance ? sol.left.wrench_world : sol.right.wrench_world;
+    double* value = &point_value_[static_cast<std::size_t>(p) * rows_per_point_];
+    double* deriv = &point_deriv_[static_cast<std::size_t>(p) * rows_per_point_ * kStateDerivs];
     const auto store = [&](int row, const AD& scaled) {
       value[row] = scaled.value();
       Eigen::Map<Derivs>(deriv + row * kStateDerivs) = scaled.derivatives();
@@ -368,12 +385,14 @@ void StepProblem::evaluate(const double* x) {
     const auto friction_row = [&](const dynamics::Vector6<AD>& wrench) {
       return AD((wrench[0] * wrench[0] + wrench[1] * wrench[1] - config_.mu * config_.mu * wrench[2] * wrench[2]) / weight2);
     };
-    const dynamics::SE3Tpl<AD> swing = dynamics::framePlacement(s.biped.model, s.cd.data, s.biped.left_sole);
-    const dynamics::Vector6<AD>& w_left = sol.left.wrench_world;
+    const dynamics::SE3Tpl<AD> swing =
+        dynamics::framePlacement(s.biped.model, s.cd.data, left_stance ? s.biped.right_sole : s.biped.left_sole);
+    const dynamics::Vector6<AD>& w_left = left_stance ? sol.right.wrench_world : sol.left.wrench_world;
     store(kRowNormal, (AD(f_min) - w[2] - w_left[2]) / weight_n_);
     store(kRowFriction, friction_row(w));
     for (int m = 0; m < nj; ++m) {
-      store(kRowTorque + m, (sol.tau_nm[m] * sol.tau_nm[m] - torque_limit * torque_limit) /
+      const AD drive_nm = sol.tau_nm[m] + config_.servo_damping_nm_s_per_rad * s.qd[m];
+      store(kRowTorque + m, (drive_nm * drive_nm - torque_limit * torque_limit) /
                                 (config_.torque_max_nm * config_.torque_max_nm));
     }
     const int rz = rowZmp(nj);
@@ -398,24 +417,30 @@ void StepProblem::evaluate(const double* x) {
       const AD z = swing.translation.z() + swing.rotation(2, 0) * dx + swing.rotation(2, 1) * dy;
       const AD y = swing.translation.y() + swing.rotation(1, 0) * dx + swing.rotation(1, 1) * dy;
       store(rowHeight(nj) + c, (AD(required_height) - z) / kLengthScaleM);
-      store(rowGap(nj) + c, (AD(required_y) - y) / kLengthScaleM);
+      store(rowGap(nj) + c, (AD(required_y) - (left_stance ? -y : y)) / kLengthScaleM);  // outward from the stance sole
     }
     // The torso's z axis in the world: its x component is −sin(pitch), its y component cos(pitch)·sin(roll).
+    const dynamics::Matrix3<AD>& torso = sol.base_pose.rotation;
     if (std::isfinite(config_.torso_tilt_max_rad)) {
-      const dynamics::Matrix3<AD>& torso = sol.base_pose.rotation;
       const double sin_max = std::sin(config_.torso_tilt_max_rad);
       store(rowTorso(nj) + 0, torso(2, 0) - sin_max);
       store(rowTorso(nj) + 1, -torso(2, 0) - sin_max);
       store(rowTorso(nj) + 2, torso(2, 1) - sin_max);
       store(rowTorso(nj) + 3, -torso(2, 1) - sin_max);
     }
-    if (std::isfinite(config_.capture_margin_m)) {
+    store(rowPosture(nj) + 2, torso(2, 0));
+    store(rowPosture(nj) + 3, torso(2, 1));
+    if (std::isfinite(config_.capture_margin_m) || config_.capture_weight > 0.0) {
       dynamics::Vector3<AD> com, com_velocity;
       dynamics::centerOfMassState(s.biped.model, s.cd.data, com, com_velocity);
       const AD omega = sqrt(AD(kGravityM_s2) / com.z());
       const AD px = com.x() + com_velocity.x() / omega, py = com.y() + com_velocity.y() / omega;
+      store(rowPosture(nj) + 0, px / kLengthScaleM);
+      store(rowPosture(nj) + 1, py / kLengthScaleM);
       const double x_room = half_l - config_.capture_margin_m, y_room = half_w - config_.capture_margin_m;
-      if (!both_feet) {  // inside the stance sole, shrunk
+      if (!std::isfinite(config_.capture_margin_m)) {
+        // no rows: the capture point feeds the posture cost only
+      } else if (!both_feet) {  // inside the stance sole, shrunk
         store(rowCapture(nj) + 0, (px - x_room) / kLengthScaleM);
         store(rowCapture(nj) + 1, (-px - x_room) / kLengthScaleM);
         store(rowCapture(nj) + 2, (py - y_room) / kLengthScaleM);
@@ -480,6 +505,29 @@ double StepProblem::cost(const double* x, double* grad) {
     }
     J += constant_[j];
   }
+  if (config_.capture_weight > 0.0 || config_.torso_weight > 0.0) {
+    evaluate(x);
+    const int nj = biped_.joint_count();
+    const int points = static_cast<int>(times_.size());
+    // Means over the points (the capture point's over the single-support ones), in the cost's rad².
+    int single = 0;
+    for (int i = 0; i < points; ++i) single += !in_double_support(i);
+    // Both steps, the planned one and its mirror image.
+    const double capture_w = config_.capture_weight * kLengthScaleM * kLengthScaleM / std::max(1, 2 * single);
+    const double torso_w = config_.torso_weight / (2 * points);
+    for (int p = 0; p < 2 * points; ++p) {
+      const int i = p % points;
+      const int base = p * rows_per_point_ + rowPosture(nj);
+      for (int r = 0; r < kPostureRows; ++r) {
+        const bool capture_row = r < 2;
+        const double w = capture_row ? (in_double_support(i) ? 0.0 : capture_w) : torso_w;
+        if (w == 0.0) continue;
+        const double v = point_value_[base + r];
+        J += w * v * v;
+        if (grad != nullptr) chain_point_row(base + r, 2.0 * w * v, grad);
+      }
+    }
+  }
   return J;
 }
 
@@ -488,7 +536,7 @@ double StepProblem::cost(const double* x, double* grad) {
 void StepProblem::chain_point_row(int point_row, double sign, double* out) const {
   const int K = config_.control_points;
   const double* d = &point_deriv_[static_cast<std::size_t>(point_row) * kStateDerivs];
-  const BasisSample& b = basis_[point_row / rows_per_point_];
+  const BasisSample& b = basis_[(point_row / rows_per_point_) % static_cast<int>(times_.size())];
   for (int j = 0; j < kFilteredJointCount; ++j)
     for (int order = 0; order < 3; ++order) {
       const double dv = sign * d[order * kFilteredJointCount + j];

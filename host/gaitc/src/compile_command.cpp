@@ -78,6 +78,12 @@ const char* const kHelp =
     "  --capture-margin-mm D  the capture point (CoM + CoM velocity / omega) stays D inside the stance\n"
     "                         sole in single support and inside both soles' hull in double support, so\n"
     "                         the robot could stop at any instant; needs --double-support-s (default: off)\n"
+    "  --capture-weight W     add W x the mean squared distance (m^2) of the capture point from the stance\n"
+    "                         sole's centre in single support to the cost (rad^2): pulls the balance to\n"
+    "                         the middle of the foot (default 0)\n"
+    "  --torso-weight W       add W x the mean squared sine of the torso's tilt to the cost (default 0)\n"
+    "  --smoothing-weight W   add W x T^4 x the mean squared joint acceleration to the cost: smoother\n"
+    "                         torques and ZMP between the collocation points (default 0; try 1e-5)\n"
     "  --crouch-deg D         bend the reference's knees by D more, hip and ankle pitch back by D/2 each:\n"
     "                         the torso and soles keep their attitude, the hips sink (default 0)\n"
     "  --report DIR           the filter report's directory (default: TABLE with its extension replaced\n"
@@ -127,6 +133,7 @@ const std::vector<OptionSpec> kOptions = {
     {"--bvh-unit-m", "", true}, {"--reference", "", true},
     {"--no-check", "", false},  {"--check-strides", "", true},
     {"--torso-tilt-max-deg", "", true}, {"--capture-margin-mm", "", true}, {"--crouch-deg", "", true},
+    {"--capture-weight", "", true}, {"--torso-weight", "", true}, {"--smoothing-weight", "", true},
 };
 
 // The physics check's default length: enough strides to see whether a gait settles into its rhythm, few
@@ -219,6 +226,9 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
       throw OptionError("--capture-margin-mm", format("must be less than %.1f mm, half the sole's width", half_sole_mm));
     options.step.capture_margin_m = std::isnan(*v) ? -std::numeric_limits<double>::infinity() : *v / kMillimetresPerMetre;
   }
+  if (const auto v = arguments.positive_number("--capture-weight")) options.step.capture_weight = *v;
+  if (const auto v = arguments.positive_number("--torso-weight")) options.step.torso_weight = *v;
+  if (const auto v = arguments.positive_number("--smoothing-weight")) options.step.smoothing_weight = *v;
   if (const auto v = arguments.positive_number("--crouch-deg")) options.crouch_rad = gait::rad_from_deg(*v);
   if (std::isfinite(options.step.capture_margin_m) && !(options.step.double_support_s > 0.0))
     throw OptionError("--capture-margin-mm", "needs a double-support phase (--double-support-s S): the capture point "

@@ -38,6 +38,7 @@ struct CheckLimits {
   double foot_gap_m = 0.0;
   double ground_tolerance_m = kGroundToleranceM;
   double ground_tilt_rad = dynamics::ContactTolerances().ground_tilt_rad;
+  double servo_damping_nm_s_per_rad = 0.0;  ///< d of |Γ + d·q̇| ≤ Γ_max; checked when positive
   double torso_tilt_max_rad = std::numeric_limits<double>::infinity();  ///< checked when finite
   double capture_margin_m = -std::numeric_limits<double>::infinity();  ///< checked when finite
   /// The limits a StepConfig asks for (without its optimiser margins).
@@ -49,7 +50,8 @@ using StateFn = std::function<dynamics::Support(double t_s, double* q_b, double*
 
 /// The constraints the dense check evaluates, in the order of DenseCheck::checks. The refinement (runFilter) tightens the optimiser's margin of each
 /// failed kind that has one, so a new kind must say there whether it has. The trailing sole's two are
-/// checked only with a double-support phase, the torso and the capture point only when the limits ask.
+/// checked only with a double-support phase, the torso, the capture point and the servo drive only when
+/// the limits ask.
 enum class CheckKind {
   kTorque,                        ///< |Γ| of every joint ≤ Γ_max (N·m)
   kNormalForce,                   ///< both feet's normal force ≥ F_min (N)
@@ -66,8 +68,9 @@ enum class CheckKind {
   kTrailingSoleTurn,              ///< how far it turns there ≤ the ground tilt tolerance (rad)
   kTorsoTilt,                     ///< the torso's pitch and roll from upright ≤ the bound (rad)
   kCapturePoint,                  ///< the capture point's distance inside the support ≥ the margin (m)
+  kServoDrive,                    ///< |Γ + d·q̇| of every joint ≤ Γ_max: the servo's torque–speed line (N·m)
 };
-constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kCapturePoint) + 1;
+constexpr std::size_t kCheckKindCount = static_cast<std::size_t>(CheckKind::kServoDrive) + 1;
 
 /// The name of a check everywhere it is shown: report.json ("checks"[].name, which
 /// tools/plot_filter_report.py and other consumers read), DenseCheck::failure_text() and so the filter's

@@ -36,6 +36,11 @@
 /// points repeat those rows, and SLSQP stalls on nearly dependent equalities). S and the swing's middle
 /// (S + T)/2 are added to the collocation points.
 ///
+/// Every inequality row is evaluated twice per collocation point: on the step as planned and on its mirror
+/// image E q(t) in left stance, the next step of the stride. The model is not left–right symmetric (the
+/// URDF's torso centre of mass lies 7.9 mm right of the middle), so a step that meets its limits can
+/// have a mirror image that does not; the equalities are the planned step's only.
+///
 /// Gradients are exact: forward-mode AutoDiff through contactInverseDynamics in (q, q̇, q̈) of the 12 leg
 /// joints (36 directions), chained with the B-spline basis. Evaluating at a new x fills a cache that the
 /// cost and constraint callbacks share; every buffer is sized in the constructor.
@@ -71,6 +76,10 @@ constexpr double kGravityM_s2 = 9.81;
 
 /// AX-12A stall torque (ROBOTIS e-manual), the paper's Γmax; the URDF carries the same effort limit.
 constexpr double kAx12StallTorqueNm = 1.5;
+/// The AX-12A's torque–speed line: stall torque over no-load speed (59 rev/min), both at 12 V (ROBOTIS
+/// e-manual; the servo model of host/simbus/ax12_drive.hpp, Ax12Motor::damping_nm_s_per_rad). A DC motor
+/// turning at q̇ gives Γ = Γ_stall·duty − d·q̇, so |Γ + d·q̇| ≤ Γ_stall is what full duty can give.
+constexpr double kAx12DampingNmSPerRad = kAx12StallTorqueNm / (59.0 * 2.0 * 3.14159265358979323846 / 60.0);
 
 /// The filter's robustness bounds (issue 14), off by default until a default set of them gives gaits
 /// that walk in the physics check (see the README's "Gaits that walk" for what they give today).
@@ -82,6 +91,9 @@ struct StepConfig {
   int control_points = 8;       ///< K per leg joint: 12 × 8 = 96 variables by default
   int collocation_points = 25;  ///< N, including both ends; odd, so that t = T/2 is one of them
   double torque_max_nm = kAx12StallTorqueNm;  ///< Γ_max
+  /// d of the servo's torque–speed line: the torque rows bound Γ + d·q̇, the drive a motor must give at
+  /// that speed, not Γ alone (0: the paper's |Γ| ≤ Γ_max, as if the servo gave stall torque at any speed).
+  double servo_damping_nm_s_per_rad = kAx12DampingNmSPerRad;
   /// The optimiser keeps |Γ| ≤ Γ_max·(1 − torque_margin): the headroom the torque needs between the
   /// collocation points, where it is not constrained (the issue measured > 15 % overshoot at N = 25).
   double torque_margin = 0.15;
@@ -126,6 +138,13 @@ struct StepConfig {
   /// −infinity: off (the paper's ZMP-only gait, which starts only with the momentum it plans); a
   /// negative margin lets it out by that much (the filter's continuation starts there).
   double capture_margin_m = kCaptureMarginOffM;
+  /// Posture cost terms added to J (rad² per unit): capture_weight · mean over the single-support
+  /// points of |ξ_xy|² (m², the capture point's distance from the stance sole's centre), and
+  /// torso_weight · mean over all points of sin²(pitch) + (cos·sin roll)² of the torso. 0: off. Unlike
+  /// the bounds, which only keep a gait off the edges, they pull it towards the middle, where the
+  /// margins a robot from rest needs are.
+  double capture_weight = 0.0;
+  double torso_weight = 0.0;
   /// Weight w_s of the acceleration regulariser (see the file comment); 0 disables it. A small value
   /// (1e-5) smooths the torque between collocation points at a negligible tracking cost.
   double smoothing_weight = 0.0;
@@ -140,7 +159,7 @@ using ReferenceFn = std::function<double(int leg_joint, double t_s)>;
 enum class ConstraintKind {
   kNormalForce,    ///< F_min − F_n (N)
   kFriction,       ///< (|F_t|² − μ²F_n²) / (m g) (N)
-  kTorque,         ///< Γ² − (Γ_max(1 − margin))² ((N·m)²)
+  kTorque,         ///< (Γ + d·q̇)² − (Γ_max(1 − margin))² ((N·m)²)
   kZmp,            ///< ZMP beyond the shrunk sole, times F_z / (m g) (m)
   kSwingHeight,    ///< required height − swing sole corner height (m)
   kFootGap,        ///< required gap − swing sole corner's lateral distance from the stance sole (m)
