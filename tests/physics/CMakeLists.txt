@@ -16,7 +16,12 @@ target_compile_definitions(test_physics PRIVATE
   GAIT_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
 add_dependencies(test_physics gaitc)
 include(GoogleTest)
-gtest_discover_tests(test_physics TEST_PREFIX "physics." DISCOVERY_TIMEOUT 60)
+# The robust walk's test filters for a minute (several under the sanitizers): a test of its own, labelled
+# slow-filter, which the host suite runs and the sanitizer preset leaves out (CMakePresets.json).
+set(slow_filter_test "CheckCommand.RobustBuiltinWalkWalksAndItsPostureWeightsMatter")
+gtest_discover_tests(test_physics TEST_PREFIX "physics." DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow_filter_test}")
+add_test(NAME physics.${slow_filter_test} COMMAND test_physics --gtest_filter=${slow_filter_test})
+set_tests_properties(physics.${slow_filter_test} PROPERTIES LABELS slow-filter TIMEOUT 600)
 
 if(NOT DEFINED GAIT_VENV_PYTHON)
   set(GAIT_VENV_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python")
