@@ -14,8 +14,9 @@
 /// strictly convex); StepConfig::smoothing_weight documents when to use it.
 ///
 /// Constraints at N collocation points t_i = i·T/(N−1), from contactInverseDynamics with the right sole
-/// flat at the world origin (which is constraint (iii)): normal force ≥ F_min; |F_t|² ≤ μ²F_n²; Γ_j² ≤
-/// (Γ_max(1 − margin))² for the 12 leg joints (the paper's Γmax ∈ R¹²; one row per joint rather than
+/// flat at the world origin (which is constraint (iii)): normal force ≥ F_min; |F_t|² ≤ μ²F_n²;
+/// (Γ_j + d·q̇_j)² ≤ (Γ_max(1 − margin))² for the 12 leg joints (the paper's Γmax ∈ R¹², on the servo's
+/// drive: StepConfig::servo_damping_nm_s_per_rad; one row per joint rather than
 /// two for ±Γ, because SLSQP's subproblem grows with the rows; the fixed arms need a few per cent of
 /// Γ_max, which the dense check verifies, and their 6 rows per point would slow that subproblem by a
 /// seventh); the ZMP inside the stance sole shrunk by the margin (as moments:
