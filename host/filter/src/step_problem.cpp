@@ -437,26 +437,26 @@ void StepProblem::evaluate(const double* x) {
       const AD px = com.x() + com_velocity.x() / omega, py = com.y() + com_velocity.y() / omega;
       store(rowPosture(nj) + 0, px / kLengthScaleM);
       store(rowPosture(nj) + 1, py / kLengthScaleM);
+      // The rows, when there is a margin (without one the capture point feeds the posture cost only).
+      const bool rows = std::isfinite(config_.capture_margin_m);
       const double x_room = half_l - config_.capture_margin_m, y_room = half_w - config_.capture_margin_m;
-      if (!std::isfinite(config_.capture_margin_m)) {
-        // no rows: the capture point feeds the posture cost only
-      } else if (!both_feet) {  // inside the stance sole, shrunk
+      if (rows && !both_feet) {  // inside the stance sole, shrunk
         store(rowCapture(nj) + 0, (px - x_room) / kLengthScaleM);
         store(rowCapture(nj) + 1, (-px - x_room) / kLengthScaleM);
         store(rowCapture(nj) + 2, (py - y_room) / kLengthScaleM);
         store(rowCapture(nj) + 3, (-py - y_room) / kLengthScaleM);
-      } else {
+      } else if (rows) {
         // Inside the hull of both shrunk soles: the stance sole's rectangle swept along the offset o to
         // the trailing sole (their yaw differs by a few degrees at most; the dense check uses the exact
         // hull). Its sides: the rectangle's four, moved out to whichever end of o lies further, and two
         // parallel to o, at the rectangle's half-extent across o.
         const AD ox = swing.translation.x(), oy = swing.translation.y();
-        const AD x_hi = (ox.value() > 0.0 ? ox : AD(0.0)) + x_room, x_lo = (ox.value() < 0.0 ? ox : AD(0.0)) - x_room;
-        const AD y_hi = (oy.value() > 0.0 ? oy : AD(0.0)) + y_room, y_lo = (oy.value() < 0.0 ? oy : AD(0.0)) - y_room;
-        store(rowCapture(nj) + 0, (px - x_hi) / kLengthScaleM);
-        store(rowCapture(nj) + 1, (x_lo - px) / kLengthScaleM);
-        store(rowCapture(nj) + 2, (py - y_hi) / kLengthScaleM);
-        store(rowCapture(nj) + 3, (y_lo - py) / kLengthScaleM);
+        const AD hull_x_hi = (ox.value() > 0.0 ? ox : AD(0.0)) + x_room, hull_x_lo = (ox.value() < 0.0 ? ox : AD(0.0)) - x_room;
+        const AD hull_y_hi = (oy.value() > 0.0 ? oy : AD(0.0)) + y_room, hull_y_lo = (oy.value() < 0.0 ? oy : AD(0.0)) - y_room;
+        store(rowCapture(nj) + 0, (px - hull_x_hi) / kLengthScaleM);
+        store(rowCapture(nj) + 1, (hull_x_lo - px) / kLengthScaleM);
+        store(rowCapture(nj) + 2, (py - hull_y_hi) / kLengthScaleM);
+        store(rowCapture(nj) + 3, (hull_y_lo - py) / kLengthScaleM);
         const AD length = sqrt(ox * ox + oy * oy);
         const AD nx = -oy / length, ny = ox / length;  // across o
         const AD across = nx * (px - 0.5 * ox) + ny * (py - 0.5 * oy);

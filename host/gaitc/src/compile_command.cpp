@@ -204,10 +204,11 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
   }
   if (const auto v = arguments.positive_number("--torque-max-nm")) options.step.torque_max_nm = *v;
   if (const auto v = arguments.positive_number("--mu")) options.step.mu = *v;
+  // A sole margin (ZMP, capture point) shrinks the sole from every edge, so it must leave some of the
+  // narrower side.
+  const gait::robot::Leg& leg = robot.legs[gait::robot::kRightLeg];
+  const double half_sole_mm = 0.5 * std::min(leg.sole_length_m, leg.sole_width_m) * kMillimetresPerMetre;
   if (const auto v = arguments.positive_number("--zmp-margin-mm")) {
-    // The margin shrinks the sole from every edge, so it must leave some of the narrower side.
-    const gait::robot::Leg& leg = robot.legs[gait::robot::kRightLeg];
-    const double half_sole_mm = 0.5 * std::min(leg.sole_length_m, leg.sole_width_m) * kMillimetresPerMetre;
     if (*v >= half_sole_mm)
       throw OptionError("--zmp-margin-mm", format("must be less than %.1f mm, half the sole's width, or no ZMP is allowed", half_sole_mm));
     options.step.zmp_margin_m = *v / kMillimetresPerMetre;
@@ -220,8 +221,6 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
   if (const auto v = bound_or_off("--torso-tilt-max-deg"))
     options.step.torso_tilt_max_rad = std::isnan(*v) ? std::numeric_limits<double>::infinity() : gait::rad_from_deg(*v);
   if (const auto v = bound_or_off("--capture-margin-mm")) {
-    const gait::robot::Leg& leg = robot.legs[gait::robot::kRightLeg];
-    const double half_sole_mm = 0.5 * std::min(leg.sole_length_m, leg.sole_width_m) * kMillimetresPerMetre;
     if (*v >= half_sole_mm)
       throw OptionError("--capture-margin-mm", format("must be less than %.1f mm, half the sole's width", half_sole_mm));
     options.step.capture_margin_m = std::isnan(*v) ? -std::numeric_limits<double>::infinity() : *v / kMillimetresPerMetre;
