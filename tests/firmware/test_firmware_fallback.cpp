@@ -636,8 +636,8 @@ std::vector<uint16_t> balanced_goals(const std::vector<uint8_t> &image, uint32_t
 }
 
 // Protects the balance feedback: with a calibrated gyro, pitch and roll rates move exactly the hip roll,
-// knee, ankle pitch and ankle roll joints by rate x gain (DARwIn-OP defaults, scaled to AX units), every
-// other joint plays the table unchanged, and gains written from the PC take effect at the next tick.
+// knee, ankle pitch and ankle roll joints by rate x gain (the defaults, then gains for all four groups
+// written from the PC, which take effect at the next tick), and every other joint plays the table unchanged.
 TEST_F(OnTheSimulatedBus, BalanceMovesTheBalanceJointsByRateTimesGain) {
   walk(/*with_gyro=*/true);
   const int pitch = 100, roll = -60; // counts: about 37 and 22 deg/s, below the fall limits
@@ -659,12 +659,12 @@ TEST_F(OnTheSimulatedBus, BalanceMovesTheBalanceJointsByRateTimesGain) {
     EXPECT_EQ(last_frame(), balanced_goals(image, t, pitch, roll, defaults)) << "t=" << t;
     EXPECT_NE(last_frame(), fwtest::reference_goals(image, t));
   }
-  // Gains from the PC: the knees twice as strong, ankle roll off.
-  std::vector<uint8_t> params = {CT_BALANCE_KNEE, 38, 0, 58, 0, 0, 0};
+  // Gains from the PC: hip roll and knees on, ankle roll off.
+  std::vector<uint8_t> params = {CT_BALANCE_HIP_ROLL, 32, 0, 38, 0, 58, 0, 0, 0};
   std::vector<uint8_t> packet(DXL_OVERHEAD_BYTES + params.size());
   packet.resize(dxl_encode(packet.data(), packet.size(), CT_CONTROLLER_ID, DXL_INST_WRITE, params.data(), params.size()));
   pc.incoming.insert(pc.incoming.end(), packet.begin(), packet.end());
-  const int16_t changed[BALANCE_GROUPS] = {BALANCE_GAIN_HIP_ROLL_DEFAULT, 38, 58, 0};
+  const int16_t changed[BALANCE_GROUPS] = {32, 38, 58, 0};
   const uint32_t t = player_time_us(&app.player);
   step();
   ASSERT_FALSE(pc.sent.empty());

@@ -72,4 +72,18 @@ inline GaitcRun gaitc(const std::vector<std::string>& args, const fs::path& dir,
   return run;
 }
 
+// `gaitc compile` options for the paper's filter alone: no double support, no capture margin, no posture
+// terms (the walking recipe's defaults off). It compiles in about a second where the defaults take about a
+// minute, and its gait falls in the physics check: for the tests of the command line's behaviour that need
+// a filtered table but not one that walks (with --no-check, or expecting the gate to reject it).
+inline const std::vector<std::string> kPaperFilter = {"--double-support-s", "0",   "--capture-margin-mm", "off",
+                                                      "--torso-tilt-max-deg", "off", "--capture-weight",    "0",
+                                                      "--torso-weight",       "0"};
+
+// `args` followed by `more`.
+inline std::vector<std::string> joined(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
 }  // namespace gaitc_test

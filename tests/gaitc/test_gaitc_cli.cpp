@@ -27,6 +27,8 @@ constexpr int kExitUsage = 2;
 using gaitc_test::gaitc;
 using gaitc_test::GaitcRun;
 using gaitc_test::scratch_dir;
+using gaitc_test::joined;
+using gaitc_test::kPaperFilter;
 
 std::string walk_ik_path() { return std::string(GAIT_REFERENCE_DIR) + "/data/opensim/subject01_walk1_ik.mot"; }
 
@@ -244,8 +246,9 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   EXPECT_NE(json.find(crc), std::string::npos) << crc;
 
   // The export's support column is what the filter planned: at every sample of the filter's own 1 kHz
-  // check (series.csv) the same foot; right single support for the first step, left for the second, the
-  // switch at exactly the step time, and the seam at the stride's end the next right step.
+  // check (series.csv) the same foot; each step begins on both feet for the double support, then right
+  // single support for the first step, left for the second, the switches at exactly the planned times, and
+  // the seam at the stride's end the next step's double support.
   const fs::path csv = dir / "builtin.csv";
   ASSERT_EQ(gaitc({"export", table_path.string(), "--rate", "1000", "-o", csv.string()}, dir).exit_code, 0);
   const auto exported = read_csv(csv);
@@ -255,21 +258,28 @@ TEST(GaitcCli, CompilesTheBuiltinWalkReproducibly) {
   const std::size_t series_support = column(series.front(), "support");
   ASSERT_LT(series_support, series.front().size());
   const double step_s = json_number(json, "step_s");
+  const auto double_support_us = static_cast<std::uint32_t>(std::llround(json_number(json, "double_support_s") * 1e6));
+  ASSERT_GT(double_support_us, 0u) << "the default walk begins each step on both feet";
   const std::uint32_t duration_us = table.view().duration_us;
+  const std::uint32_t step_us = duration_us / 2;
   ASSERT_EQ(std::llround(2.0 * step_s * 1e6), duration_us) << "the table is one stride of two steps";
   ASSERT_EQ(series.size(), exported.size() - 1) << "the check samples [0, stride), the export [0, stride]";
   std::vector<std::uint32_t> switches_us;
   for (std::size_t r = 1; r < exported.size(); ++r) {
     const auto t_us = static_cast<std::uint32_t>(std::llround(std::stod(exported[r][0]) * 1e6));
     const std::string& foot = exported[r][support];
-    EXPECT_EQ(foot, t_us % duration_us < duration_us / 2 ? "right" : "left") << "t = " << t_us << " us";
+    const std::uint32_t phase_us = t_us % duration_us;
+    EXPECT_EQ(foot, phase_us % step_us <= double_support_us ? "double" : phase_us < step_us ? "right" : "left")
+        << "t = " << t_us << " us";
     if (r < series.size()) {
       EXPECT_EQ(std::llround(std::stod(series[r][0]) * 1e6), t_us);
       EXPECT_EQ(foot, series[r][series_support]) << "t = " << t_us << " us";
     }
     if (r > 1 && foot != exported[r - 1][support]) switches_us.push_back(t_us);
   }
-  EXPECT_EQ(switches_us, (std::vector<std::uint32_t>{duration_us / 2, duration_us}));
+  const std::uint32_t sample_us = 1000;  // --rate 1000
+  EXPECT_EQ(switches_us, (std::vector<std::uint32_t>{double_support_us + sample_us, step_us,
+                                                     step_us + double_support_us + sample_us, duration_us}));
 
   expect_physics_check_report(run, report, json, series);
 
@@ -305,19 +315,23 @@ TEST(GaitcCli, ReportWithoutPlotsWhenPythonIsMissing) {
   EXPECT_EQ(files_in(dir), (std::vector<std::string>{"custom", "walk.gtbl"})) << "no default report beside it";
 }
 
-// --no-check: the compile runs no physics check, its summary says so in the last line, report.json's
-// physics_check is null, and the check's files of an earlier compile in that report directory are
-// removed rather than left to describe another table. --check-strides with it is a command-line error.
+// --no-check: the compile runs no physics check (so even a gait that falls is written), one stderr line
+// warns that the table is unchecked, its summary says so in the last line, report.json's physics_check is
+// null, and the check's files of an earlier compile in that report directory are removed rather than left
+// to describe another table. --check-strides or --check-open-loop with it is a command-line error.
 TEST(GaitcCli, NoCheckSkipsThePhysicsCheck) {
 #ifdef GAIT_SANITIZER_BUILD
   GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
 #endif
   const fs::path dir = scratch_dir();
   const fs::path report = report_of_an_earlier_run(dir, {"check_series.csv", "walk.gif"});
-  const GaitcRun run = gaitc({"compile", "--motion", "builtin", "--no-check", "--report", report.string(), "-o",
-                              (dir / "walk.gtbl").string()},
+  const GaitcRun run = gaitc(joined({"compile", "--motion", "builtin", "--no-check", "--report", report.string(), "-o",
+                                     (dir / "walk.gtbl").string()},
+                                    kPaperFilter),
                              dir, {{"GAITC_PYTHON", (dir / "no-python").string()}});
   ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(lines_with(run, "gaitc: warning: --no-check: " + (dir / "walk.gtbl").string() +
+                                " is not checked in physics and may not walk").size(), 1u) << run.err;
   const std::vector<std::string_view> out_lines = gait::split_lines(run.out);
   ASSERT_FALSE(out_lines.empty());
   EXPECT_EQ(out_lines.back(), "physics check: not run (--no-check)");
@@ -327,6 +341,45 @@ TEST(GaitcCli, NoCheckSkipsThePhysicsCheck) {
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--no-check", "--check-strides", "3", "-o",
                                (dir / "x.gtbl").string()}, dir),
                         kExitUsage, "--check-strides: has no effect with --no-check");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--no-check", "--check-open-loop", "-o",
+                               (dir / "x.gtbl").string()}, dir),
+                        kExitUsage, "--check-open-loop: has no effect with --no-check");
+}
+
+// The gate: a gait that falls in the physics check is not written. The paper's filter alone (no double
+// support, no posture terms) leans the torso with the human ankle and falls; the compile says which check
+// rejected it, how and when the robot fell and on which foot the plan stood then, writes no table but the
+// report that shows the run, and exits 4 -- with the firmware in the loop (the default) and open loop
+// alike. An existing table is kept.
+TEST(GaitcCli, GateRejectsAGaitThatFalls) {
+#ifdef GAIT_SANITIZER_BUILD
+  GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
+#endif
+  const fs::path dir = scratch_dir();
+  const fs::path table = dir / "walk.gtbl";
+  write_text(table, "the previous table");
+  for (const bool open_loop : {false, true}) {
+    std::vector<std::string> args = joined({"compile", "--motion", "builtin", "-q", "-o", table.string()}, kPaperFilter);
+    if (open_loop) args.push_back("--check-open-loop");
+    const GaitcRun run = gaitc(args, dir, {{"GAITC_PYTHON", (dir / "no-python").string()}});
+    EXPECT_EQ(run.exit_code, 4) << run.err;
+    const std::vector<std::string> rejected = lines_with(run, "rejects the gait of builtin: ");
+    ASSERT_EQ(rejected.size(), 1u) << run.err;
+    EXPECT_EQ(rejected.front().rfind(std::string("gaitc: the physics check (") +
+                                         (open_loop ? "open loop" : "firmware in the loop") + ") rejects",
+                                     0),
+              0u)
+        << rejected.front();
+    EXPECT_NE(rejected.front().find(": FALLS: torso "), std::string::npos) << rejected.front();
+    EXPECT_NE(rejected.front().find(" s into the walk"), std::string::npos) << rejected.front();
+    // It falls within the first step, which the filter plans on the right foot.
+    EXPECT_NE(rejected.front().find(", planned on the right foot then;"), std::string::npos) << rejected.front();
+    EXPECT_NE(rejected.front().find("no table written (--no-check writes it unchecked)"), std::string::npos);
+    EXPECT_EQ(lines_with(run, "gaitc: the report of the rejected gait is in " + (dir / "walk.report").string()).size(), 1u)
+        << run.err;
+    EXPECT_EQ(gait::read_text_file(table.string()), "the previous table");
+    EXPECT_TRUE(fs::exists(dir / "walk.report" / "check_series.csv")) << "the report shows the rejected run";
+  }
 }
 
 // A walk the filter cannot make feasible (a friction coefficient of 0.01, which no step meets): exit 4
@@ -337,7 +390,8 @@ TEST(GaitcCli, InfeasibleWalkWritesItsReportAndNoTable) {
   GTEST_SKIP() << "runs the dynamics filter (minutes in the sanitizer build)";
 #endif
   const fs::path dir = scratch_dir();
-  const GaitcRun run = gaitc({"compile", "--motion", "builtin", "-q", "--mu", "0.01", "-o", (dir / "slippery.gtbl").string()}, dir);
+  const GaitcRun run =
+      gaitc(joined({"compile", "--motion", "builtin", "-q", "--mu", "0.01", "-o", (dir / "slippery.gtbl").string()}, kPaperFilter), dir);
   EXPECT_EQ(run.exit_code, 4) << run.err;
   EXPECT_EQ(run.err.rfind("gaitc: no feasible gait for builtin: ", 0), 0u) << run.err;
   EXPECT_NE(run.err.find("gaitc: no table written; the report of the failed run is in " + (dir / "slippery.report").string()),
@@ -376,10 +430,10 @@ TEST(GaitcCli, ReportOptionMistakesWriteNothing) {
 // stride rule and each joint's source coordinate.
 TEST(GaitcCli, KinematicCompileIsDeterministic) {
   const fs::path dir = scratch_dir();
-  const GaitcRun first = gaitc({"compile", "--kinematic", "--motion", "builtin", "-o", (dir / "a.gtbl").string()}, dir);
+  const GaitcRun first = gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-o", (dir / "a.gtbl").string()}, dir);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_NE(first.out.find("-knee_angle_r"), std::string::npos) << first.out;
-  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", (dir / "b.gtbl").string()}, dir).exit_code, 0);
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-q", "-o", (dir / "b.gtbl").string()}, dir).exit_code, 0);
   EXPECT_EQ(gait::read_binary_file((dir / "a.gtbl").string()), gait::read_binary_file((dir / "b.gtbl").string()));
 }
 
@@ -388,20 +442,20 @@ TEST(GaitcCli, KinematicCompileIsDeterministic) {
 TEST(GaitcCli, KinematicSummaryNamesTheOptionOrRuleBehindStrideAndKeys) {
   const fs::path dir = scratch_dir();
   const std::string table = (dir / "walk.gtbl").string();
-  const GaitcRun defaults = gaitc({"compile", "--kinematic", "--motion", "builtin", "-o", table}, dir);
+  const GaitcRun defaults = gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-o", table}, dir);
   ASSERT_EQ(defaults.exit_code, 0) << defaults.err;
   EXPECT_NE(defaults.out.find(" x human (default: peak joint speed at most 50% of the URDF velocity limit)\n"),
             std::string::npos) << defaults.out;
   EXPECT_NE(defaults.out.find(" ms apart: one per spline knot, so the table is the spline up to quantisation\n"),
             std::string::npos) << defaults.out;
   const GaitcRun asked =
-      gaitc({"compile", "--kinematic", "--motion", "builtin", "--stride-s", "3", "--keys", "40", "-o", table}, dir);
+      gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "--stride-s", "3", "--keys", "40", "-o", table}, dir);
   ASSERT_EQ(asked.exit_code, 0) << asked.err;
   EXPECT_NE(asked.out.find("stride   3.000 s = "), std::string::npos) << asked.out;
   EXPECT_NE(asked.out.find(" x human (--stride-s)\n"), std::string::npos) << asked.out;
   EXPECT_NE(asked.out.find("table    40 keys 76.9 ms apart: --keys\n"), std::string::npos) << asked.out;
   const GaitcRun scaled = gaitc(
-      {"compile", "--kinematic", "--motion", "builtin", "--time-scale", "2", "--key-period-ms", "100", "-o", table}, dir);
+      {"compile", "--kinematic", "--no-check", "--motion", "builtin", "--time-scale", "2", "--key-period-ms", "100", "-o", table}, dir);
   ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
   EXPECT_NE(scaled.out.find(" = 2.000 x human (--time-scale)\n"), std::string::npos) << scaled.out;
   EXPECT_NE(scaled.out.find(" ms apart: --key-period-ms\n"), std::string::npos) << scaled.out;
@@ -419,7 +473,7 @@ TEST(GaitcCli, TableSettingErrorsNameTheOption) {
       gaitc({"compile", "--kinematic", "--motion", "builtin", "--key-period-ms", "5000", "-o", table}, dir), kExitUsage,
       "--key-period-ms: a looping table needs at least 3 keys (the last repeats the first)");
   EXPECT_TRUE(files_in(dir).empty());
-  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", table}, dir).exit_code, 0);
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-q", "-o", table}, dir).exit_code, 0);
   expect_one_line_error(gaitc({"export", table, "--rate", "2000000"}, dir), kExitUsage,
                         "--rate: must be a number of samples per second in (0, 1000000]");
 }
@@ -427,7 +481,7 @@ TEST(GaitcCli, TableSettingErrorsNameTheOption) {
 // A real OpenSim recording compiles too, and the summary reports the stride found in it.
 TEST(GaitcCli, CompilesAnOpenSimRecording) {
   const fs::path dir = scratch_dir();
-  const GaitcRun run = gaitc({"compile", "--kinematic", "--motion", walk_ik_path(), "-o", (dir / "walk.gtbl").string()}, dir);
+  const GaitcRun run = gaitc({"compile", "--kinematic", "--no-check", "--motion", walk_ik_path(), "-o", (dir / "walk.gtbl").string()}, dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("found in the data"), std::string::npos) << run.out;
   EXPECT_NO_THROW(gait::table::Table::read((dir / "walk.gtbl").string()));
@@ -469,7 +523,7 @@ TEST(GaitcCli, BrokenUrdfIsOneLineAndWritesNothing) {
 TEST(GaitcCli, FailedCompileKeepsTheOldTable) {
   const fs::path dir = scratch_dir();
   const fs::path table = dir / "walk.gtbl";
-  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
   const std::vector<std::uint8_t> before = gait::read_binary_file(table.string());
   const GaitcRun run = gaitc({"compile", "--motion", (dir / "none.mot").string(), "-o", table.string()}, dir);
   EXPECT_EQ(run.exit_code, kExitInputError);
@@ -489,7 +543,7 @@ TEST(GaitcCli, UnwritableOutputIsOneLine) {
 TEST(GaitcCli, InfoShowsAGoodTableAndRejectsADamagedOne) {
   const fs::path dir = scratch_dir();
   const fs::path table = dir / "walk.gtbl";
-  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
   const GaitcRun good = gaitc({"info", table.string()}, dir);
   EXPECT_EQ(good.exit_code, 0) << good.err;
   EXPECT_NE(good.out.find("valid gait table"), std::string::npos);
@@ -504,7 +558,7 @@ TEST(GaitcCli, InfoShowsAGoodTableAndRejectsADamagedOne) {
 TEST(GaitcCli, ExportsToAFileOrNothing) {
   const fs::path dir = scratch_dir();
   const fs::path table = dir / "walk.gtbl";
-  ASSERT_EQ(gaitc({"compile", "--kinematic", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
+  ASSERT_EQ(gaitc({"compile", "--kinematic", "--no-check", "--motion", "builtin", "-q", "-o", table.string()}, dir).exit_code, 0);
   const GaitcRun to_stdout = gaitc({"export", table.string(), "--format", "csv", "--rate", "50"}, dir);
   ASSERT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
   EXPECT_EQ(to_stdout.out.rfind("t_s,r_shoulder_swing_joint_rad,r_shoulder_swing_joint_units,", 0), 0u);
@@ -556,8 +610,14 @@ TEST(GaitcCli, UsageErrorsAreExitTwo) {
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--reference", "pose", "-o", "x.gtbl"}, dir), kExitUsage,
                         "--reference: must be joint or task, found 'pose'");
   // The capture point cannot move from one sole to the other at an instantaneous change of support.
-  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--capture-margin-mm", "5", "-o", "x.gtbl"}, dir), kExitUsage,
-                        "--capture-margin-mm: needs a double-support phase (--double-support-s S)");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--double-support-s", "0", "--capture-margin-mm", "5",
+                               "-o", "x.gtbl"}, dir),
+                        kExitUsage, "--capture-margin-mm: needs a double-support phase (--double-support-s S)");
+  // The default double support (0.2 s) needs a step of more than 0.4 s; a weight may be 0 but not less.
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--step-s", "0.4", "-o", "x.gtbl"}, dir), kExitUsage,
+                        "--step-s: leaves no single support after the default 0.2 s on both feet");
+  expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--capture-weight", "-1", "-o", "x.gtbl"}, dir), kExitUsage,
+                        "--capture-weight: expected a number >= 0, found '-1'");
   expect_one_line_error(gaitc({"compile", "--motion", "builtin", "--double-support-s", "0.2", "--capture-margin-mm", "31",
                                "-o", "x.gtbl"}, dir),
                         kExitUsage, "--capture-margin-mm: must be less than 30.5 mm");

@@ -111,7 +111,9 @@ std::pair<std::string, std::string> renamed_robot() {
 }  // namespace
 
 // Protects the tables the project compiles: the built-in walk, the OpenSim .mot and the .c3d capture
-// compile to these CRCs. A change to the compiler that changes a table must change these on purpose.
+// compile with the defaults to these CRCs. A change to the compiler that changes a table must change these
+// on purpose. The built-in walk passes the physics check's gate; the captures do not walk yet (the walking
+// issue), so their tables are written unchecked.
 TEST(GaitcRobot, ProjectTablesKeepTheirCrcs) {
 #ifdef GAIT_SANITIZER_BUILD
   GTEST_SKIP() << "the default compile runs the dynamics filter, minutes per run in the sanitizer build";
@@ -120,14 +122,16 @@ TEST(GaitcRobot, ProjectTablesKeepTheirCrcs) {
   const struct {
     std::string motion;
     std::uint32_t crc32;
+    bool walks;
   } pinned[] = {
-      {"builtin", 0x74bc7021u},
-      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0xe7ccda8eu},
-      {reference_file("data/c3d/walking5.c3d"), 0xa2af688fu},
+      {"builtin", 0x9ac13869u, true},
+      {reference_file("data/opensim/subject01_walk1_ik.mot"), 0x90118aabu, false},
+      {reference_file("data/c3d/walking5.c3d"), 0x87f594c4u, false},
   };
   for (std::size_t k = 0; k < std::size(pinned); ++k) {
     const std::string name = "walk" + std::to_string(k);
-    const GaitcRun run = compile(dir, pinned[k].motion, name, RobotFiles{});
+    const GaitcRun run = compile(dir, pinned[k].motion, name, RobotFiles{},
+                                 pinned[k].walks ? std::vector<std::string>{} : std::vector<std::string>{"--no-check"});
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const gait::table::Table table = gait::table::Table::read((dir / (name + ".gtbl")).string());
     EXPECT_EQ(table.crc32(), pinned[k].crc32) << pinned[k].motion;
@@ -144,12 +148,14 @@ TEST(GaitcRobot, RenamedRobotCompilesTheSameTable) {
   ASSERT_EQ(servo_map.find("\nr_knee_joint,"), std::string::npos);
   ASSERT_EQ(servo_map.find(",l_sole_link"), std::string::npos);
   const RobotFiles renamed = edited(dir, urdf, servo_map);
-  std::vector<std::vector<std::string>> variants = {{"--kinematic"}};
+  std::vector<std::vector<std::string>> variants = {{"--kinematic", "--no-check"}};
 #ifndef GAIT_SANITIZER_BUILD
-  variants.push_back({});  // the default: the dynamics filter
+  // The dynamics filter (the paper's alone: the same robot description feeds the robust rows, and the
+  // default recipe's minute per compile would buy no other coverage here).
+  variants.push_back(gaitc_test::joined(gaitc_test::kPaperFilter, {"--no-check"}));
 #endif
   for (const std::vector<std::string>& extra : variants) {
-    const std::string tag = extra.empty() ? "filtered" : "kinematic";
+    const std::string tag = extra.front() == "--kinematic" ? "kinematic" : "filtered";
     const GaitcRun project = compile(dir, "builtin", "project_" + tag, RobotFiles{}, extra);
     const GaitcRun other = compile(dir, "builtin", "renamed_" + tag, renamed, extra);
     ASSERT_EQ(project.exit_code, 0) << project.err;
@@ -207,7 +213,7 @@ TEST(GaitcRobot, RobotFileMistakesAreOneLineFileErrors) {
   }
   // The export reads the same robot files the same way.
   const RobotFiles project;
-  ASSERT_EQ(compile(dir, "builtin", "walk", project, {"--kinematic"}).exit_code, 0);
+  ASSERT_EQ(compile(dir, "builtin", "walk", project, {"--kinematic", "--no-check"}).exit_code, 0);
   const RobotFiles no_sole = edited(dir, replaced(urdf, "\"r_sole_link\"", "\"r_plate_link\""), servo_map);
   expect_file_error(gaitc({"export", (dir / "walk.gtbl").string(), "--robot", no_sole.urdf.string(), "--servo-map",
                            no_sole.servo_map.string(), "-o", (dir / "walk.csv").string()},

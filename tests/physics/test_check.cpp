@@ -140,17 +140,16 @@ TEST_F(CheckCommand, TodaysCompiledWalksFall) {
   }
 }
 
-// The first filtered gait that walks (issue 14): the built-in walk with the robustness bounds (torso within
-// 5° of upright, the capture point 5 mm inside the support, 0.2 s of double support) and the posture
-// weights walks 5 strides from standing, open loop on compliant servos, and the same bounds without the
-// weights (which leave the gait on its bounds' edges) falls. Slow (a minute of filtering): labelled
+// The first filtered gait that walks (issue 14), gaitc compile's defaults: the built-in walk with the
+// robustness bounds (torso within 5° of upright, the capture point 5 mm inside the support, 0.2 s of
+// double support) and the posture weights passes the compile's gate (the firmware in the loop) and walks
+// 5 strides from standing open loop on compliant servos; the same bounds without the weights (which leave
+// the gait on its bounds' edges), written past the gate, fall. Slow (a minute of filtering): labelled
 // slow-filter, outside the sanitizer run.
 TEST_F(CheckCommand, RobustBuiltinWalkWalksAndItsPostureWeightsMatter) {
-  const std::string bounds =
-      " --step-s 1.0 --double-support-s 0.2 --capture-margin-mm 5 --torso-tilt-max-deg 5";
   for (const bool weights : {true, false}) {
     const std::string table = path(weights ? "robust.gtbl" : "bounds_only.gtbl");
-    const std::string flags = bounds + (weights ? " --capture-weight 1000 --torso-weight 50" : "");
+    const std::string flags = weights ? "" : " --capture-weight 0 --torso-weight 0 --no-check";
     ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin" + flags + " --no-report -q -o " + table).status, 0)
         << flags;
     const Output out = run(std::string(GAITC_PROGRAM) + " check " + table + " --strides 5");

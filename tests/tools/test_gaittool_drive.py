@@ -60,7 +60,11 @@ def new_table(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if not gaitc:
         pytest.skip("GAITC is set by ctest")
     path = tmp_path_factory.mktemp("tables") / "builtin.gtbl"
-    subprocess.run([gaitc, "compile", "--motion", "builtin", "--no-check", "--no-report", "--quiet",
+    # The paper's filter alone, which compiles in a second (the default walking recipe takes a minute):
+    # these tests move bytes, not a robot that must stay up.
+    paper_filter = ["--double-support-s", "0", "--capture-margin-mm", "off", "--torso-tilt-max-deg", "off",
+                    "--capture-weight", "0", "--torso-weight", "0"]
+    subprocess.run([gaitc, "compile", "--motion", "builtin", *paper_filter, "--no-check", "--no-report", "--quiet",
                     "-o", str(path)], check=True, capture_output=True)
     return path
 

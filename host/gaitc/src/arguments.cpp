@@ -76,13 +76,22 @@ void Arguments::exclusive(std::string_view first, std::string_view second) const
     throw UsageError(command_, std::string(first) + " and " + std::string(second) + " exclude each other");
 }
 
-std::optional<double> Arguments::positive_number(std::string_view name) const {
+std::optional<double> Arguments::number_at_least(std::string_view name, double low, bool low_allowed) const {
   const std::optional<std::string> text = value(name);
   if (!text) return std::nullopt;
   const std::optional<double> number = gait::parse_double(*text);
-  if (!number || !std::isfinite(*number) || *number <= 0.0)
-    throw OptionError(std::string(name), "expected a positive number, found " + gait::quoted(*text));
+  if (!number || !std::isfinite(*number) || *number < low || (*number == low && !low_allowed))
+    throw OptionError(std::string(name), std::string(low_allowed ? "expected a number >= 0" : "expected a positive number") +
+                                             ", found " + gait::quoted(*text));
   return number;
+}
+
+std::optional<double> Arguments::positive_number(std::string_view name) const {
+  return number_at_least(name, 0.0, false);
+}
+
+std::optional<double> Arguments::non_negative_number(std::string_view name) const {
+  return number_at_least(name, 0.0, true);
 }
 
 std::optional<long long> Arguments::integer_in(std::string_view name, long long low, long long high) const {

@@ -18,6 +18,8 @@ class UsageError : public std::runtime_error {
   const std::string& command() const { return command_; }
 
  private:
+  std::optional<double> number_at_least(std::string_view name, double low, bool low_allowed) const;
+
   std::string command_;
 };
 
@@ -53,9 +55,13 @@ class Arguments {
 
   /// Option values as numbers; OptionError if the text is not a number in range.
   std::optional<double> positive_number(std::string_view name) const;
+  /// As positive_number, with 0 allowed (a weight or a phase that 0 turns off).
+  std::optional<double> non_negative_number(std::string_view name) const;
   std::optional<long long> integer_in(std::string_view name, long long low, long long high) const;
 
  private:
+  std::optional<double> number_at_least(std::string_view name, double low, bool low_allowed) const;
+
   std::string command_;
   bool help_ = false;
   std::vector<std::pair<std::string, std::optional<std::string>>> given_;

@@ -59,7 +59,7 @@ const char* const kHelp =
     "  --sweep-push-n-s P      in a sweep, also push each world sideways by P N*s mid-walk\n"
     "  --balance-gains H,K,A,R with --firmware: the gyro balance gains of hip roll, knee, ankle pitch and\n"
     "                          ankle roll, in 1/256 servo unit per ADC count, each within +-1024 (default:\n"
-    "                          the firmware's 32,19,58,64; 0,0,0,0 turns balance off)\n"
+    "                          the firmware's 0,0,87,32; 0,0,0,0 turns balance off)\n"
     "  --trace FILE.csv        write the run: time, torso pose, tilt, centre of mass, floor force, ZMP\n"
     "  --robot URDF            robot model (default: the project's)\n"
     "  --servo-map CSV         servo map (default: the project's servo_map.csv)\n"
@@ -132,7 +132,8 @@ bool print_sweep(const gait::physics::SweepResult& sweep, bool json, const std::
       out.begin_object(gait::JsonWriter::Layout::kInline);
       out.member("seed", static_cast<long long>(w.seed)).member("walked", w.walked).member("verdict", w.verdict);
       out.member("fail_time_s", w.fail_time_s).member("strides_completed", w.strides_completed);
-      out.member("forward_m", w.forward_m).member("friction", w.friction).member("slope_factor", w.slope_factor);
+      out.member("forward_m", w.forward_m).member("heading_drift_deg", gait::deg_from_rad(w.heading_drift_rad));
+      out.member("friction", w.friction).member("slope_factor", w.slope_factor);
       out.member("mass_scale_min", w.mass_scale_min).member("mass_scale_max", w.mass_scale_max);
       out.member("backlash_deg_max", w.backlash_deg).member("tilt_roll_deg", w.tilt_roll_deg);
       out.member("tilt_pitch_deg", w.tilt_pitch_deg).member("push_n_s", w.push_n_s).member("push_at_s", w.push_at_s);

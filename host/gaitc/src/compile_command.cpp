@@ -20,6 +20,7 @@
 #include "gait/common/error.hpp"
 #include "gait/common/file_io.hpp"
 #include "gait/filter/filter.hpp"
+#include "gait/filter/stride_support.hpp"
 #include "gait/motion/builtin_walk.hpp"
 #include "gait/physics/check.hpp"
 #include "gait/retarget/retarget.hpp"
@@ -41,6 +42,16 @@ constexpr const char* kBuiltinTableName = "builtin_walk";
 constexpr double kMillisPerSecond = 1000.0;
 constexpr double kMillimetresPerMetre = 1000.0;
 constexpr double kMicrosPerMilli = 1000.0;
+
+// The filter's defaults here, on the command line, are the recipe of the first filtered gait that walks
+// in the physics check (README, "gaitc compile", robustness): the paper's filter alone (no double
+// support, no posture terms) leans the torso with the human ankle and falls backward within 3.3 s.
+// The library's own defaults stay the paper's, which its tests build on.
+constexpr double kDefaultDoubleSupportS = 0.2;   // on a knot of the default 8 (step / 5)
+constexpr double kDefaultCaptureMarginMm = 5.0;  // the recipe's; the walking issue asks for 10
+constexpr double kDefaultTorsoTiltMaxDeg = 5.0;
+constexpr double kDefaultCaptureWeight = 1000.0; // the two posture weights: without them it falls backward
+constexpr double kDefaultTorsoWeight = 50.0;
 
 const char* const kHelp =
     "usage: gaitc compile --motion FILE|builtin -o TABLE [options]\n"
@@ -65,7 +76,7 @@ const char* const kHelp =
     "  --robot URDF           robot model (default: the project's bioloid_typea.urdf)\n"
     "  --servo-map CSV        servo map (default: the project's servo_map.csv)\n"
     "  --step-s S             dynamics filter: one step (half a stride) in seconds (default 1.0)\n"
-    "  --double-support-s S   begin each step with S seconds on both feet, S < step/2 (default: none, the\n"
+    "  --double-support-s S   begin each step with S seconds on both feet, S < step/2 (default 0.2; 0: the\n"
     "                         paper's instantaneous change of support); S on a knot, a multiple of\n"
     "                         step/(knots - 3) (0.2 s by default), compiles fastest\n"
     "  --knots N              B-spline control points per leg joint and step (default 8)\n"
@@ -73,15 +84,16 @@ const char* const kHelp =
     "  --torque-max-nm G      servo torque limit (default 1.5, the AX-12A stall torque)\n"
     "  --mu M                 friction coefficient (default 0.5)\n"
     "  --zmp-margin-mm D      distance the ZMP keeps from the sole's edge (default 5)\n"
-    "  --torso-tilt-max-deg D the torso's pitch and roll stay within D of upright (default: off, the\n"
-    "                         paper's filter, which leans the torso as the human ankle does)\n"
+    "  --torso-tilt-max-deg D|off  the torso's pitch and roll stay within D of upright (default 5; off:\n"
+    "                         the paper's filter, which leans the torso as the human ankle does)\n"
     "  --capture-margin-mm D  the capture point (CoM + CoM velocity / omega) stays D inside the stance\n"
     "                         sole in single support and inside both soles' hull in double support, so\n"
-    "                         the robot could stop at any instant; needs --double-support-s (default: off)\n"
+    "                         the robot could stop at any instant; needs a double support (default 5,\n"
+    "                         off without a double support; off: no margin)\n"
     "  --capture-weight W     add W x the mean squared distance (m^2) of the capture point from the stance\n"
     "                         sole's centre in single support to the cost (rad^2): pulls the balance to\n"
-    "                         the middle of the foot (default 0)\n"
-    "  --torso-weight W       add W x the mean squared sine of the torso's tilt to the cost (default 0)\n"
+    "                         the middle of the foot (default 1000; 0: off)\n"
+    "  --torso-weight W       add W x the mean squared sine of the torso's tilt to the cost (default 50)\n"
     "  --smoothing-weight W   add W x T^4 x the mean squared joint acceleration to the cost: smoother\n"
     "                         torques and ZMP between the collocation points (default 0; try 1e-5)\n"
     "  --crouch-deg D         bend the reference's knees by D more, hip and ankle pitch back by D/2 each:\n"
@@ -111,15 +123,22 @@ const char* const kHelp =
     "                         default: one key per spline knot, so the table is the spline\n"
     "  --tick-us US           control tick of the firmware, 2000..8000 (default 8000)\n"
     "  --name NAME            table name, at most 12 characters (default: from the motion)\n"
-    "  --no-check             skip the physics check of the written table\n"
+    "  --no-check             skip the physics check, and so its gate: the table is written unchecked,\n"
+    "                         with a warning\n"
     "  --check-strides N      strides the physics check plays (default 5)\n"
-    "  -q, --quiet            print no summary (nor the check's verdict; with --no-report as well the\n"
-    "                         check has nothing to show and is skipped)\n"
+    "  --check-open-loop      the check plays the table open loop (gaitc check TABLE) instead of with the\n"
+    "                         firmware in the loop (gaitc check TABLE --firmware, the default)\n"
+    "  -q, --quiet            print no summary (nor the check's verdict, unless it fails)\n"
     "\n"
     "Prints the stride, the table layout and, per joint, the range played in degrees and servo units, then\n"
-    "the verdict of the open-loop physics check of the table, as gaitc check TABLE --strides N gives it: the\n"
-    "robot starts standing, moves to the first key and plays N strides in Bullet with the AX-12A servo\n"
-    "model. The verdict does not change the exit status.\n";
+    "the verdict of the physics check of the table, as gaitc check TABLE --firmware --strides N gives it:\n"
+    "the robot stands on the floor, the firmware boots, calibrates its gyro, moves to the first key, walks\n"
+    "N strides and stops, in Bullet with the AX-12A servo model. The check is a gate: when the robot falls,\n"
+    "slips or the firmware falls back, the compile says when and how, writes no table (the report, if any,\n"
+    "shows the run) and exits 4.\n"
+    "\n"
+    "exit status: 0 written; 1 bad input; 2 bad command line; 4 no feasible gait, or the physics check\n"
+    "rejects it.\n";
 
 const std::vector<OptionSpec> kOptions = {
     {"--motion", "", true},     {"--output", "-o", true},     {"--robot", "", true},
@@ -131,7 +150,7 @@ const std::vector<OptionSpec> kOptions = {
     {"--report", "", true},     {"--progress", "", false},    {"--kinematic", "", false},
     {"--no-report", "", false}, {"--double-support-s", "", true},
     {"--bvh-unit-m", "", true}, {"--reference", "", true},
-    {"--no-check", "", false},  {"--check-strides", "", true},
+    {"--no-check", "", false},  {"--check-strides", "", true}, {"--check-open-loop", "", false},
     {"--torso-tilt-max-deg", "", true}, {"--capture-margin-mm", "", true}, {"--crouch-deg", "", true},
     {"--capture-weight", "", true}, {"--torso-weight", "", true}, {"--smoothing-weight", "", true},
 };
@@ -141,26 +160,56 @@ const std::vector<OptionSpec> kOptions = {
 constexpr int kDefaultCheckStrides = 5;
 constexpr long long kCheckStridesMax = 1000;
 
-// The physics check's options from the command line, or none with --no-check (then --check-strides, which
-// would be ignored, is an error).
+// The physics check's options from the command line, or none with --no-check (then the other check
+// options, which would be ignored, are an error).
 std::optional<gait::physics::CheckOptions> check_options(const Arguments& arguments) {
   const std::optional<long long> strides = arguments.integer_in("--check-strides", 1, kCheckStridesMax);
   if (arguments.flag("--no-check")) {
     if (strides) throw OptionError("--check-strides", "has no effect with --no-check");
+    if (arguments.flag("--check-open-loop")) throw OptionError("--check-open-loop", "has no effect with --no-check");
     return std::nullopt;
   }
   gait::physics::CheckOptions options;
   options.strides = static_cast<int>(strides.value_or(kDefaultCheckStrides));
+  options.firmware = !arguments.flag("--check-open-loop");
   return options;
 }
 
-// The check of the table just compiled, or none when it is off or nothing would show it.
+// The check of the table just compiled, or none when it is off.
 std::optional<CheckRun> run_check_of(const gait::robot::Robot& robot, const std::vector<std::uint8_t>& image,
                                      const std::string& output_path,
-                                     const std::optional<gait::physics::CheckOptions>& options, bool shown) {
-  if (!options || !shown) return std::nullopt;
+                                     const std::optional<gait::physics::CheckOptions>& options) {
+  if (!options) {
+    std::fprintf(stderr, "gaitc: warning: --no-check: %s is not checked in physics and may not walk\n",
+                 output_path.c_str());
+    return std::nullopt;
+  }
   const gait::table::Table table(image, output_path);
-  return CheckRun{*options, gait::physics::run_open_loop_check(robot, table, *options)};
+  return CheckRun{*options, gait::physics::run_check(robot, table, *options)};
+}
+
+// Which foot the plan stood on when the robot fell ("" if the table has no planned support): the walk
+// plays the table from its start, so walk time modulo the stride is table time.
+std::string planned_stance_at_fall(const gait::physics::CheckResult& result, const std::vector<std::uint8_t>& image,
+                                   const gait::robot::Robot& robot) {
+  if (!result.fell || result.fell_before_walk) return "";
+  const gait::filter::StrideSupport support(image, robot);
+  if (!support.planned()) return "";
+  const std::string stance = support.at(static_cast<std::uint32_t>(std::llround(result.fall_time_s * 1e6)));
+  return stance == "double" ? "on both feet" : "on the " + stance + " foot";
+}
+
+// The gate: true if the table may be written. A rejected gait gets one line: what happened, when, and
+// where in the plan.
+bool check_passes(const std::optional<CheckRun>& check, const std::string& motion_spec,
+                  const std::vector<std::uint8_t>& image, const gait::robot::Robot& robot) {
+  if (!check || check->result.walked()) return true;
+  const std::string stance = planned_stance_at_fall(check->result, image, robot);
+  std::fprintf(stderr, "gaitc: the physics check (%s) rejects the gait of %s: %s%s; no table written (--no-check writes it unchecked)\n",
+               check->options.firmware ? "firmware in the loop" : "open loop", motion_spec.c_str(),
+               check_verdict_text(check->result, check->options).c_str(),
+               stance.empty() ? "" : (", planned " + stance + " then").c_str());
+  return false;
 }
 
 // The summary's last line: the check's verdict.
@@ -190,12 +239,22 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
       throw OptionError(kinematic_only, "applies to the kinematic retarget only (add --kinematic); the filter "
                                               "times the gait with --step-s and puts a key at every B-spline knot");
   gait::filter::FilterOptions options;
+  options.step.double_support_s = kDefaultDoubleSupportS;
+  options.step.capture_weight = kDefaultCaptureWeight;
+  options.step.torso_weight = kDefaultTorsoWeight;
+  options.step.torso_tilt_max_rad = gait::rad_from_deg(kDefaultTorsoTiltMaxDeg);
   if (const auto v = arguments.positive_number("--step-s")) options.step.step_s = *v;
-  if (const auto v = arguments.positive_number("--double-support-s")) {
+  if (const auto v = arguments.non_negative_number("--double-support-s")) {
     if (*v >= 0.5 * options.step.step_s)
       throw OptionError("--double-support-s", format("must be shorter than half the step (%.3f s), which also swings a foot", 0.5 * options.step.step_s));
     options.step.double_support_s = *v;
+  } else if (options.step.double_support_s >= 0.5 * options.step.step_s) {
+    throw OptionError("--step-s", format("leaves no single support after the default %.1f s on both feet: give "
+                                         "--double-support-s below half the step", kDefaultDoubleSupportS));
   }
+  // The capture margin needs the double support that carries the capture point across; without one (and
+  // without the option), the default margin is off.
+  if (options.step.double_support_s > 0.0) options.step.capture_margin_m = kDefaultCaptureMarginMm / kMillimetresPerMetre;
   if (const auto v = arguments.integer_in("--knots", gait::filter::kMinControlPoints, kKnotsMax))
     options.step.control_points = static_cast<int>(*v);
   if (const auto v = arguments.integer_in("--collocation", gait::filter::kMinCollocationPoints, kCollocationMax)) {
@@ -225,9 +284,9 @@ gait::filter::FilterOptions filter_options(const Arguments& arguments, const gai
       throw OptionError("--capture-margin-mm", format("must be less than %.1f mm, half the sole's width", half_sole_mm));
     options.step.capture_margin_m = std::isnan(*v) ? -std::numeric_limits<double>::infinity() : *v / kMillimetresPerMetre;
   }
-  if (const auto v = arguments.positive_number("--capture-weight")) options.step.capture_weight = *v;
-  if (const auto v = arguments.positive_number("--torso-weight")) options.step.torso_weight = *v;
-  if (const auto v = arguments.positive_number("--smoothing-weight")) options.step.smoothing_weight = *v;
+  if (const auto v = arguments.non_negative_number("--capture-weight")) options.step.capture_weight = *v;
+  if (const auto v = arguments.non_negative_number("--torso-weight")) options.step.torso_weight = *v;
+  if (const auto v = arguments.non_negative_number("--smoothing-weight")) options.step.smoothing_weight = *v;
   if (const auto v = arguments.positive_number("--crouch-deg")) options.crouch_rad = gait::rad_from_deg(*v);
   if (std::isfinite(options.step.capture_margin_m) && !(options.step.double_support_s > 0.0))
     throw OptionError("--capture-margin-mm", "needs a double-support phase (--double-support-s S): the capture point "
@@ -485,8 +544,7 @@ int run_compile(const std::vector<std::string>& args) {
     // compile leaves no table. An infeasible run still writes its report, which shows what fails.
     // The check plays the table about to be written; its verdict goes into the summary and the report.
     const std::optional<CheckRun> check =
-        result.passed ? run_check_of(robot, result.table, output_path, checking, !quiet || report_dir.has_value())
-                      : std::nullopt;
+        result.passed ? run_check_of(robot, result.table, output_path, checking) : std::nullopt;
     bool plotted = false;
     if (report_dir) {
       plotted = write_filter_report(*report_dir, result, filtering, robot, check ? &*check : nullptr,
@@ -500,6 +558,10 @@ int run_compile(const std::vector<std::string>& args) {
         std::fprintf(stderr, "gaitc: no table written; the report of the failed run is in %s\n", report_dir->c_str());
       return kExitInfeasible;
     }
+    if (!check_passes(check, motion_spec, result.table, robot)) {
+      if (report_dir) std::fprintf(stderr, "gaitc: the report of the rejected gait is in %s\n", report_dir->c_str());
+      return kExitInfeasible;
+    }
     gait::write_file_atomic(output_path, result.table.data(), result.table.size());
     if (!quiet) {
       print_filter_summary(output_path, motion, result, robot.servos, report_dir, plotted, check.has_value());
@@ -509,12 +571,13 @@ int run_compile(const std::vector<std::string>& args) {
   }
   warn_of_stale_report(output_path, "a --kinematic table has no filter report");
   const gait::table::CompiledTable compiled = gait::table::compile_table(trajectory, robot.servos, layout);
-  gait::write_file_atomic(output_path, compiled.image.data(), compiled.image.size());
-
   print_warnings(trajectory.warnings);
+  const std::optional<CheckRun> check = run_check_of(robot, compiled.image, output_path, checking);
+  if (!check_passes(check, motion_spec, compiled.image, robot)) return kExitInfeasible;
+  gait::write_file_atomic(output_path, compiled.image.data(), compiled.image.size());
   if (!quiet) {
     print_summary(output_path, motion, trajectory, robot.servos, compiled);
-    print_check_verdict(run_check_of(robot, compiled.image, output_path, checking, true));
+    print_check_verdict(check);
   }
   return kExitOk;
 }

@@ -96,6 +96,7 @@ SweepResult run_sweep(const robot::Robot& robot, const table::Table& table, cons
     world.walked = run.walked();
     world.strides_completed = run.strides_completed;
     world.forward_m = run.forward_m;
+    world.heading_drift_rad = run.heading_drift_rad;
     if (world.walked) {
       world.verdict = "walks";
     } else if (run.fell) {

@@ -36,6 +36,7 @@ struct SweepWorld {
   double fail_time_s = 0.0;   ///< walk time of the fall or fallback (0 if it walked)
   double strides_completed = 0.0;
   double forward_m = 0.0;
+  double heading_drift_rad = 0.0;
 };
 
 struct SweepResult {
