@@ -11,14 +11,17 @@ circle, is no use to anyone). The search is coordinate-wise on a grid of multipl
 from balance off (0,0,0,0), in two passes; a candidate replaces the current gains only when it makes more
 worlds walk (worst gait first, then all gaits together), so a gain that does not help stays at zero.
 
-The gains are tuned on one seed range and then validated on another (seeds the search never saw), next to
-balance off and to the firmware's current defaults, so the report says whether the tuned gains generalise.
+Twenty worlds are a noisy judge (one world is 5 %), so the search only proposes: each set of gains it kept
+on its way is then measured on 50 worlds it never saw (validation seeds) and the best of them there is
+the result, which is finally measured on 50 more fresh worlds (test seeds), next to balance off and to the
+DARwIn-OP-derived gains, so the report says whether it generalises. Sweeps are deterministic, so their
+results are cached (--cache) and a rerun only simulates what it has not seen.
 
 Run from the repository root after a host build (`tools/run demo` builds it):
 
     .venv/bin/python tools/tune_balance.py --out build/tune_balance.json
 
-It takes about a quarter of an hour on two cores. The table paths default to the built-in walk compiled with
+It takes about 40 minutes on two cores (10 strides a world). The table paths default to the built-in walk compiled with
 the robust recipe (README, "gaitc compile") and the stock RoboPlus forward walk; both are made if missing.
 """
 
@@ -42,7 +45,9 @@ GROUPS = ("hip roll", "knee", "ankle pitch", "ankle roll")
 # The DARwIn-OP's gains scaled to the AX-12A and the CM-530's ADC (firmware/core/balance.h), the unit of
 # the search grid: 1/256 servo unit per 12-bit count.
 DARWIN_GAINS = (32, 19, 58, 64)
-GRID_MULTIPLES = (-0.5, 0.0, 0.5, 1.0, 1.5, 2.0)
+# Non-negative: the signs are the robot's (firmware/robot/bioloid.c), and in the twin each group alone with
+# its sign keeps the robust walk up while the opposite sign makes it fall (firmware/README.md).
+GRID_MULTIPLES = (0.0, 0.5, 1.0, 1.5, 2.0)
 # The search visits the pitch groups first: in the twin they are the ones that stabilise every gait tried.
 SEARCH_ORDER = (2, 1, 3, 0)
 SWEEP_EXIT_SOME_FELL = 5  # gaitc check --sweep: not every world walked (not an error)
@@ -88,10 +93,13 @@ def ensure_tables(gaitc: Path, folder: Path) -> list[Gait]:
 class Twin:
     """Runs sweeps in the twin and remembers them: the search asks for the same gains more than once."""
 
-    def __init__(self, gaitc: Path, gaits: list[Gait], worlds: int, strides: int, push_n_s: float, jobs: int):
+    def __init__(self, gaitc: Path, gaits: list[Gait], worlds: int, strides: int, push_n_s: float, jobs: int,
+                 cache: Path | None):
         self.gaitc, self.gaits, self.worlds, self.strides, self.push_n_s = gaitc, gaits, worlds, strides, push_n_s
         self.pool = ThreadPoolExecutor(max_workers=jobs)
-        self.memo: dict[tuple, tuple[float, ...]] = {}
+        self.cache = cache
+        # The sweeps' per-world results by command line (their inputs: table, options, seeds).
+        self.memo: dict[str, list[dict]] = json.loads(cache.read_text()) if cache and cache.exists() else {}
         # Each gait played open loop in the unperturbed world: the travel to match, the drift not to exceed.
         self.reference = [
             json.loads(run([str(gaitc), "check", str(gait.table), *gait.check_arguments, "--strides", str(strides),
@@ -104,19 +112,23 @@ class Twin:
         return (world["walked"] and world["forward_m"] >= TRAVEL_SHARE_MIN * reference["forward_m"] and
                 abs(world["heading_drift_deg"]) <= abs(reference["heading_drift_deg"]) + HEADING_EXCESS_MAX_DEG)
 
-    def shares(self, gains: tuple[int, ...], seed: int, worlds: int | None = None) -> tuple[float, ...]:
-        worlds = worlds or self.worlds
-        key = (gains, seed, worlds)
+    def sweep(self, command: list[str]) -> list[dict]:
+        key = " ".join(command[1:])  # not the gaitc path: the same build in another folder gives the same
         if key not in self.memo:
-            commands = [[str(self.gaitc), "check", str(gait.table), *gait.check_arguments, "--firmware",
-                         "--strides", str(self.strides), "--sweep", str(worlds), "--seed", str(seed),
-                         "--sweep-push-n-s", str(self.push_n_s), "--json",
-                         "--balance-gains", ",".join(str(g) for g in gains)] for gait in self.gaits]
-            outputs = self.pool.map(lambda c: run(c, accept=(0, SWEEP_EXIT_SOME_FELL)), commands)
-            self.memo[key] = tuple(
-                sum(self.goes(world, reference) for world in results) / len(results)
-                for results, reference in zip((json.loads(o)["results"] for o in outputs), self.reference))
+            self.memo[key] = json.loads(run(command, accept=(0, SWEEP_EXIT_SOME_FELL)))["results"]
         return self.memo[key]
+
+    def shares(self, gains: tuple[int, ...], seed: int, worlds: int | None = None) -> tuple[float, ...]:
+        """Per gait, the share of `worlds` worlds from `seed` on in which the robot walks and gets there."""
+        commands = [[str(self.gaitc), "check", str(gait.table), *gait.check_arguments, "--firmware",
+                     "--strides", str(self.strides), "--sweep", str(worlds or self.worlds), "--seed", str(seed),
+                     "--sweep-push-n-s", str(self.push_n_s), "--json",
+                     "--balance-gains", ",".join(str(g) for g in gains)] for gait in self.gaits]
+        results = list(self.pool.map(self.sweep, commands))
+        if self.cache:
+            write_atomic(self.cache, json.dumps(self.memo).encode())
+        return tuple(sum(self.goes(world, reference) for world in worlds_run) / len(worlds_run)
+                     for worlds_run, reference in zip(results, self.reference))
 
 
 def score(shares: tuple[float, ...]) -> tuple[float, float]:
@@ -124,9 +136,11 @@ def score(shares: tuple[float, ...]) -> tuple[float, float]:
     return (min(shares), sum(shares))
 
 
-def tune(twin: Twin, seed: int, passes: int) -> tuple[tuple[int, ...], list[dict]]:
+def search(twin: Twin, seed: int, passes: int) -> tuple[list[tuple[int, ...]], list[dict]]:
+    """The coordinate search; returns the gains it kept, in order, and every candidate it tried."""
     gains = (0, 0, 0, 0)
     best = twin.shares(gains, seed)
+    kept_path = [gains]
     log = [{"gains": list(gains), "shares": list(best), "kept": True}]
     print(f"start {gains}: {best}", file=sys.stderr)
     for pass_index in range(passes):
@@ -145,9 +159,14 @@ def tune(twin: Twin, seed: int, passes: int) -> tuple[tuple[int, ...], list[dict
                       f"{', '.join(f'{s:.0%}' for s in shares)}{'  <- kept' if kept else ''}", file=sys.stderr)
                 if kept:
                     gains, best, changed = candidate, shares, True
+                    kept_path.append(gains)
         if not changed:
             break
-    return gains, log
+    return kept_path, log
+
+
+def describe(shares: tuple[float, ...], gaits: list[Gait]) -> str:
+    return ", ".join(f"{gait.name} {share:.0%}" for gait, share in zip(gaits, shares))
 
 
 def main() -> int:
@@ -157,10 +176,13 @@ def main() -> int:
                         help="folder of the gaits tuned on (made if missing)")
     parser.add_argument("--worlds", type=int, default=20, help="perturbed worlds per gait and candidate")
     parser.add_argument("--validation-worlds", type=int, default=50)
-    parser.add_argument("--strides", type=int, default=5)
+    parser.add_argument("--strides", type=int, default=10)
     parser.add_argument("--push-n-s", type=float, default=0.2, help="the sweep's sideways push, N*s")
     parser.add_argument("--seed", type=int, default=1, help="first seed of the tuning worlds")
     parser.add_argument("--validation-seed", type=int, default=1001)
+    parser.add_argument("--test-seed", type=int, default=2001)
+    parser.add_argument("--cache", type=Path, default=REPO_ROOT / "build" / "tune_balance" / "sweeps.json",
+                        help="the sweeps' results, kept between runs")
     parser.add_argument("--passes", type=int, default=1)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, help="write the search and the validation as JSON")
@@ -170,24 +192,38 @@ def main() -> int:
         return 1
 
     gaits = ensure_tables(options.gaitc, options.tables)
-    twin = Twin(options.gaitc, gaits, options.worlds, options.strides, options.push_n_s, options.jobs)
-    tuned, log = tune(twin, options.seed, options.passes)
+    if options.cache:
+        options.cache.parent.mkdir(parents=True, exist_ok=True)
+    twin = Twin(options.gaitc, gaits, options.worlds, options.strides, options.push_n_s, options.jobs, options.cache)
+    kept_path, log = search(twin, options.seed, options.passes)
 
-    validation = {}
-    for label, gains in (("balance off", (0, 0, 0, 0)), ("DARwIn-OP-derived", DARWIN_GAINS), ("tuned", tuned)):
+    # The search's proposals on fresh worlds: the best there is the result (worst gait first).
+    validation = []
+    for gains in kept_path:
         shares = twin.shares(gains, options.validation_seed, options.validation_worlds)
-        validation[label] = {"gains": list(gains), "shares": dict(zip((g.name for g in gaits), shares))}
+        validation.append({"gains": list(gains), "shares": list(shares)})
+        print(f"validation {gains}: {describe(shares, gaits)}", file=sys.stderr)
+    tuned = tuple(max(validation, key=lambda entry: score(tuple(entry["shares"])))["gains"])
+
+    test = {}
+    for label, gains in (("balance off", (0, 0, 0, 0)), ("DARwIn-OP-derived", DARWIN_GAINS), ("tuned", tuned)):
+        shares = twin.shares(gains, options.test_seed, options.validation_worlds)
+        test[label] = {"gains": list(gains), "shares": dict(zip((g.name for g in gaits), shares))}
     print(f"\ntuned gains (hip roll, knee, ankle pitch, ankle roll): {','.join(map(str, tuned))}")
-    print(f"validation: {options.validation_worlds} worlds per gait from seed {options.validation_seed}, "
+    print(f"search: {options.worlds} worlds per gait from seed {options.seed}; the kept gains on "
+          f"{options.validation_worlds} worlds from seed {options.validation_seed}:")
+    for entry in validation:
+        print(f"  {','.join(map(str, entry['gains'])):<14} {describe(tuple(entry['shares']), gaits)}")
+    print(f"test: {options.validation_worlds} worlds per gait from seed {options.test_seed}, "
           f"{options.strides} strides, push {options.push_n_s} N*s")
-    for label, entry in validation.items():
+    for label, entry in test.items():
         shares = ", ".join(f"{name} {share:.0%}" for name, share in entry["shares"].items())
         print(f"  {label:<18} {','.join(map(str, entry['gains'])):<14} {shares}")
     if options.out:
         report = {"worlds": options.worlds, "strides": options.strides, "push_n_s": options.push_n_s,
-                  "seed": options.seed, "validation_seed": options.validation_seed,
+                  "seed": options.seed, "validation_seed": options.validation_seed, "test_seed": options.test_seed,
                   "tables": [str(g.table) for g in gaits], "tuned": list(tuned), "search": log,
-                  "validation": validation}
+                  "validation": validation, "test": test}
         write_atomic(options.out, (json.dumps(report, indent=2) + "\n").encode())
     return 0
 

@@ -106,8 +106,7 @@ int main(int argc, char** argv) {
     options.strides = kWalkStrides;
     options.compliance_slope_by_id = {{1, 128}, {2, 128}, {15, 64}, {16, 64}, {17, 64}, {18, 64}};
     cases.push_back({"stock walk, 20 strides", &walk, options, kGoalRealTime});
-    options.firmware = true;  // README: ... --firmware --balance-gains -16,19,58,-32
-    options.balance_gains = std::array<std::int16_t, 4>{-16, 19, 58, -32};
+    options.firmware = true;  // README: ... --firmware (the firmware's default balance gains)
     cases.push_back({"stock walk, 20 strides, firmware in the loop", &walk, options, kGoalRealTimeFirmware});
   }
 

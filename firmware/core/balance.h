@@ -6,9 +6,8 @@
  * 0.3, 0.9, 1.0, applied x4 to 4096-unit MX-28s against a 10-bit gyro), x1/4 for the AX-12A's 1024 units
  * and x1/4 again for the 12-bit ADC, are 0.125, 0.075, 0.225, 0.25 units per count (32, 19, 58, 64). The
  * defaults are tuned from them in the firmware-in-the-loop twin (tools/tune_balance.py, firmware/README.md):
- * ankle pitch 1.5x, ankle roll 0.5x, hip roll and knee off. In 50 perturbed worlds with a sideways push the
- * robust built-in walk stays up in 92 % (DARwIn's gains: 36 %, balance off: 76 %), the stock RoboPlus walk
- * in 54 % (20 %, 36 %). They rest on the GS-12's assumed mounting (host/physics gyro.hpp).
+ * ankle pitch at half DARwIn's, the other groups off. They rest on the GS-12's assumed mounting (host/physics
+ * gyro.hpp).
  * Integer arithmetic only; skipped entirely when calibration found no gyro centre. */
 #ifndef GAIT_FIRMWARE_BALANCE_H
 #define GAIT_FIRMWARE_BALANCE_H
@@ -32,10 +31,10 @@ typedef enum {
 } balance_group_t;
 
 #define BALANCE_GAIN_ONE 256 /* a gain of 1 servo unit per gyro count */
-#define BALANCE_GAIN_HIP_ROLL_DEFAULT 0     /* DARwIn's 32 (0.125) made every gait tried fall more often */
-#define BALANCE_GAIN_KNEE_DEFAULT 0         /* DARwIn's 19 (0.075) helped no gait */
-#define BALANCE_GAIN_ANKLE_PITCH_DEFAULT 87 /* 1.5 x DARwIn's 58 (0.34 units per count) */
-#define BALANCE_GAIN_ANKLE_ROLL_DEFAULT 32  /* 0.5 x DARwIn's 64 (0.125) */
+#define BALANCE_GAIN_HIP_ROLL_DEFAULT 0     /* off: DARwIn's 32 (0.125) made both gaits tuned on fall more often */
+#define BALANCE_GAIN_KNEE_DEFAULT 0         /* off: DARwIn's 19 (0.075) helped neither beyond the noise */
+#define BALANCE_GAIN_ANKLE_PITCH_DEFAULT 29 /* 0.5 x DARwIn's 58 (0.113 units per count) */
+#define BALANCE_GAIN_ANKLE_ROLL_DEFAULT 0   /* off: DARwIn's 64 helped one gait and not the other */
 #define BALANCE_GAIN_MAX (4 * BALANCE_GAIN_ONE) /* |gain| accepted by the control table */
 /* Largest correction of one joint, servo units (about 9 degrees): a gyro glitch cannot throw a leg. */
 #define BALANCE_LIMIT_UNITS 32

@@ -659,12 +659,12 @@ TEST_F(OnTheSimulatedBus, BalanceMovesTheBalanceJointsByRateTimesGain) {
     EXPECT_EQ(last_frame(), balanced_goals(image, t, pitch, roll, defaults)) << "t=" << t;
     EXPECT_NE(last_frame(), fwtest::reference_goals(image, t));
   }
-  // Gains from the PC: hip roll and knees on, ankle roll off.
-  std::vector<uint8_t> params = {CT_BALANCE_HIP_ROLL, 32, 0, 38, 0, 58, 0, 0, 0};
+  // Gains from the PC, every group on (the defaults leave three of them off).
+  std::vector<uint8_t> params = {CT_BALANCE_HIP_ROLL, 32, 0, 38, 0, 58, 0, 16, 0};
   std::vector<uint8_t> packet(DXL_OVERHEAD_BYTES + params.size());
   packet.resize(dxl_encode(packet.data(), packet.size(), CT_CONTROLLER_ID, DXL_INST_WRITE, params.data(), params.size()));
   pc.incoming.insert(pc.incoming.end(), packet.begin(), packet.end());
-  const int16_t changed[BALANCE_GROUPS] = {32, 38, 58, 0};
+  const int16_t changed[BALANCE_GROUPS] = {32, 38, 58, 16};
   const uint32_t t = player_time_us(&app.player);
   step();
   ASSERT_FALSE(pc.sent.empty());
@@ -681,7 +681,7 @@ TEST_F(OnTheSimulatedBus, BalanceMovesTheBalanceJointsByRateTimesGain) {
     EXPECT_EQ(pc.sent.back()[4], DXL_ERR_RANGE);
   }
   EXPECT_EQ(app.balance.gain[BALANCE_KNEE], 38);
-  EXPECT_EQ(app.balance.gain[BALANCE_ANKLE_ROLL], 0);
+  EXPECT_EQ(app.balance.gain[BALANCE_ANKLE_ROLL], 16);
 }
 
 // Protects "skipped when calibration flagged no gyro": without a centre the frames are the table's own,

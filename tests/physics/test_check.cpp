@@ -128,12 +128,18 @@ TEST(PhysicsCheck, FiguresAreDeterministic) {
   EXPECT_EQ(a.forward_m, b.forward_m);
 }
 
-// Today's compiled walks are expected to fall (issue 13): the built-in walk and the raw kinematic
-// retarget both get the verdict "falls", with where and why, and exit status 5.
-TEST_F(CheckCommand, TodaysCompiledWalksFall) {
-  for (const std::string flags : {"", " --kinematic"}) {
+// The walks the check was built to reject (issue 13) still fall: the paper's filter alone (no double
+// support, no capture margin, no posture terms: the defaults before the robust recipe) and the raw
+// kinematic retarget, written past the compile's gate, both get the verdict "falls", with where and why,
+// and exit status 5.
+TEST_F(CheckCommand, PaperFilterAndRawRetargetFall) {
+  const std::string paper_filter =
+      " --double-support-s 0 --capture-margin-mm off --torso-tilt-max-deg off --capture-weight 0 --torso-weight 0";
+  for (const std::string& flags : {paper_filter, std::string(" --kinematic")}) {
     const std::string table = path("walk.gtbl");
-    ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin" + flags + " --no-report -q -o " + table).status, 0);
+    ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin" + flags + " --no-check --no-report -q -o " +
+                  table).status,
+              0);
     const Output out = run(std::string(GAITC_PROGRAM) + " check " + table + " --strides 5");
     EXPECT_EQ(out.status, 5) << flags << ": " << out.text;
     EXPECT_NE(out.text.find("FALLS: torso"), std::string::npos) << flags << ": " << out.text;
@@ -238,15 +244,13 @@ TEST_F(CheckCommand, StockInitPageStandsAndStockWalkWalksTwentyStrides) {
 
 // Firmware in the loop: the firmware core on the POSIX board, against the simulated servos and the GS-12
 // model, boots, calibrates its gyro at rest (OK), moves to the first key itself, walks the stock stride
-// pages 20 strides when asked and stops at READY. The balance gains have the roll groups negated (hip
-// roll -16, ankle roll -32, half the defaults): with the firmware's own roll signs the twin's robot
-// rolls over (the mounting signs are UNCONFIRMED, README "gaitc check").
+// pages 20 strides when asked, with its default balance gains (tuned in this twin, firmware/README.md),
+// and stops at READY.
 TEST_F(CheckCommand, StockWalkWithTheFirmwareInTheLoopWalksAndStops) {
   const std::string mtn = std::string(GAIT_REFERENCE_DIR) + "/data/roboplus/bio_prm_soccertypea_en.mtn";
   const std::string gaitc = GAITC_PROGRAM;
   ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 5,6 -o " + path("walk.gtbl")).status, 0);
-  const std::string flags = " --firmware --strides 20 --json --slope 1:128,2:128,15:64,16:64,17:64,18:64"
-                            " --balance-gains -16,19,58,-32";
+  const std::string flags = " --firmware --strides 20 --json --slope 1:128,2:128,15:64,16:64,17:64,18:64";
   const Output out = run(gaitc + " check " + path("walk.gtbl") + flags);
   EXPECT_EQ(out.status, 0) << out.text;
   EXPECT_NE(out.text.find("\"walked\": true"), std::string::npos) << out.text;
@@ -268,7 +272,7 @@ TEST_F(CheckCommand, HardPushMakesItFallAndTheFirmwareFallsBackInTime) {
   ASSERT_EQ(run(gaitc + " import-mtn " + mtn + " --pages 5,6 -o " + path("walk.gtbl")).status, 0);
   const Output out = run(gaitc + " check " + path("walk.gtbl") +
                          " --firmware --strides 20 --json --slope 1:128,2:128,15:64,16:64,17:64,18:64"
-                         " --balance-gains -16,19,58,-32 --push-lateral-n-s 1.0");
+                         " --push-lateral-n-s 1.0");
   EXPECT_EQ(out.status, 5) << out.text;
   EXPECT_NE(out.text.find("\"fell\": true"), std::string::npos) << out.text;
   EXPECT_NE(out.text.find("\"firmware_fell_back\": true"), std::string::npos) << out.text;

@@ -19,8 +19,6 @@ dynamixel_sdk.port_handler.LATENCY_TIMER = 100
 GAITC = os.environ["GAITC_PROGRAM"]
 MTN = os.environ["GAIT_STOCK_MTN"]
 STOCK_COMPLIANCE = "1:128,2:128,15:64,16:64,17:64,18:64"
-# The roll groups' balance signs negated at half gain: the twin's robot rolls over with the defaults (README).
-GAINS = "-16,19,58,-32"
 
 
 ID = protocol.value("CT_CONTROLLER_ID")
@@ -45,8 +43,8 @@ def test_sdk_walks_and_stops_the_twin(tmp_path):
     table = tmp_path / "walk.gtbl"
     subprocess.run([GAITC, "import-mtn", MTN, "--pages", "5,6", "-o", str(table)], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    twin = subprocess.Popen([GAITC, "twin", str(table), "--seconds", "60", "--slope", STOCK_COMPLIANCE,
-                             "--balance-gains", GAINS], stdout=subprocess.PIPE, text=True)
+    twin = subprocess.Popen([GAITC, "twin", str(table), "--seconds", "60", "--slope", STOCK_COMPLIANCE],
+                            stdout=subprocess.PIPE, text=True)
     try:
         path = twin.stdout.readline().strip()
         assert path.startswith("/dev/"), path

@@ -57,7 +57,7 @@ def app_image() -> bytes:
     return make_app_image()
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def gaitc() -> Path:
     """The gaitc binary, or skip: tables are made by the real writer, never re-implemented here."""
     path = Path(os.environ.get("GAITC") or DEFAULT_GAITC)

@@ -23,9 +23,8 @@ from gaittools import controller, table
 Run = Callable[..., subprocess.CompletedProcess[str]]
 EXIT_SILENT, EXIT_REFUSED, EXIT_ERROR = 3, 4, 2
 SIM_STARTUP_S = 30.0
-#: The stock walk's compliance and the balance signs the twin walks with (README, the digital twin).
-TWIN_OPTIONS = ["--seconds", "120", "--slope", "1:128,2:128,15:64,16:64,17:64,18:64",
-                "--balance-gains", "-16,19,58,-32"]
+#: The stock walk's compliance (README, the digital twin); the firmware's own balance gains.
+TWIN_OPTIONS = ["--seconds", "120", "--slope", "1:128,2:128,15:64,16:64,17:64,18:64"]
 
 
 def _error_line(done: subprocess.CompletedProcess[str], code: int) -> str:

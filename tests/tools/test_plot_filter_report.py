@@ -28,11 +28,11 @@ pytest.importorskip("matplotlib")
 Image = pytest.importorskip("PIL.Image")
 
 
-@pytest.fixture
-def report(gaitc: Path, tmp_path: Path) -> Path:
-    """The report of the built-in walk's default compile (physics check included), without plots."""
-    out = tmp_path / "compiled"
-    out.mkdir()
+@pytest.fixture(scope="module")
+def report(gaitc: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The report of the built-in walk's default compile (physics check included), without plots. Once for
+    the module (the filter takes most of a minute); each test copies it before plotting."""
+    out = tmp_path_factory.mktemp("compiled")
     subprocess.run([str(gaitc), "compile", "--motion", "builtin", "-q", "--report", str(out / "walk.report"), "-o",
                     str(out / "walk.gtbl")], check=True, capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S,
                    env={**os.environ, "GAITC_PLOT_SCRIPT": str(out / "no-plot-script")})

@@ -21,11 +21,12 @@ GAITC_TIMEOUT_S = 120
 KEYFRAME_BYTE = table.GT_HEADER_BYTES + 6
 
 
-@pytest.fixture
-def gait_table(gaitc: Path, tmp_path: Path) -> Path:
+@pytest.fixture(scope="module")
+def gait_table(gaitc: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The built-in reference walk, compiled by gaitc as tools/run demo does (the same table; without the
-    physics check, which these header tests do not look at)."""
-    out = tmp_path / "builtin.gtbl"
+    physics check, which these header tests do not look at). Once for the module: the filter takes most of
+    a minute, and the tests only read it (the ones that damage a table damage a copy)."""
+    out = tmp_path_factory.mktemp("table") / "builtin.gtbl"
     subprocess.run([str(gaitc), "compile", "--motion", "builtin", "--no-check", "-o", str(out)], check=True,
                    capture_output=True, text=True, timeout=GAITC_TIMEOUT_S)
     return out

@@ -59,7 +59,7 @@ const char* const kHelp =
     "  --sweep-push-n-s P      in a sweep, also push each world sideways by P N*s mid-walk\n"
     "  --balance-gains H,K,A,R with --firmware: the gyro balance gains of hip roll, knee, ankle pitch and\n"
     "                          ankle roll, in 1/256 servo unit per ADC count, each within +-1024 (default:\n"
-    "                          the firmware's 0,0,87,32; 0,0,0,0 turns balance off)\n"
+    "                          the firmware's 0,0,29,0; 0,0,0,0 turns balance off)\n"
     "  --trace FILE.csv        write the run: time, torso pose, tilt, centre of mass, floor force, ZMP\n"
     "  --robot URDF            robot model (default: the project's)\n"
     "  --servo-map CSV         servo map (default: the project's servo_map.csv)\n"
