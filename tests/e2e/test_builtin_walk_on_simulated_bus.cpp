@@ -105,15 +105,15 @@ class BuiltinWalkEndToEnd : public ::testing::Test {
     fs::create_directories(dir_);
     table_path_ = dir_ / "builtin.gtbl";
 #ifndef GAIT_SANITIZER_BUILD
-    ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin -o " + table_path_.string()), "");
+    const std::string recipe;  // gaitc compile's defaults: the table the demo writes
 #else
     // The default recipe's filter takes many minutes in the sanitizers' Debug build; the table is the
     // contract here, so the paper's filter (seconds) serves, written past the physics check's gate.
-    ASSERT_EQ(run(std::string(GAITC_PROGRAM) +
-                  " compile --motion builtin --double-support-s 0 --capture-margin-mm off --torso-tilt-max-deg off"
-                  " --capture-weight 0 --torso-weight 0 --no-check -o " + table_path_.string()),
-              "gaitc: warning: --no-check: " + table_path_.string() + " is not checked in physics and may not walk\n");
+    const std::string recipe =
+        " --double-support-s 0 --capture-margin-mm off --torso-tilt-max-deg off --capture-weight 0 --torso-weight 0"
+        " --no-check";
 #endif
+    ASSERT_EQ(run(std::string(GAITC_PROGRAM) + " compile --motion builtin" + recipe + " -o " + table_path_.string()), "");
     image_ = read_file(table_path_);
     ASSERT_EQ(gt_table_open(&table_, image_.data(), image_.size()), GT_OK);
     board_posix_reset();
