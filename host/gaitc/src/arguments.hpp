@@ -18,8 +18,6 @@ class UsageError : public std::runtime_error {
   const std::string& command() const { return command_; }
 
  private:
-  std::optional<double> number_at_least(std::string_view name, double low, bool low_allowed) const;
-
   std::string command_;
 };
 

@@ -45,7 +45,7 @@ constexpr double kMicrosPerMilli = 1000.0;
 
 // The filter's defaults here, on the command line, are the recipe of the first filtered gait that walks
 // in the physics check (README, "gaitc compile", robustness): the paper's filter alone (no double
-// support, no posture terms) leans the torso with the human ankle and falls backward within 3.3 s.
+// support, no posture terms) leans the torso with the human ankle and falls backward within a second.
 // The library's own defaults stay the paper's, which its tests build on.
 constexpr double kDefaultDoubleSupportS = 0.2;   // on a knot of the default 8 (step / 5)
 constexpr double kDefaultCaptureMarginMm = 5.0;  // the recipe's; the walking issue asks for 10
