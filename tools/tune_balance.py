@@ -7,9 +7,10 @@ a sideways push) in which the robot walks, over several gaits at once, so that n
 gait. A world counts only if the robot stays up and also gets where the gait goes: at least half the
 forward travel of the same gait played open loop in the unperturbed world, and a heading drift at most
 10 degrees beyond that run's (a balance that keeps the robot up by stepping in place, or by walking in a
-circle, is no use to anyone). The search is coordinate-wise on a grid of multiples of the DARwIn-OP-derived magnitudes, starting
-from balance off (0,0,0,0), in two passes; a candidate replaces the current gains only when it makes more
-worlds walk (worst gait first, then all gaits together), so a gain that does not help stays at zero.
+circle, is no use to anyone). The search is coordinate-wise on a grid of non-negative multiples of the
+DARwIn-OP-derived magnitudes, starting from balance off (0,0,0,0), one pass by default (--passes); a
+candidate replaces the current gains only when it makes more worlds walk (worst gait first, then all
+gaits together), so a gain that does not help stays at zero.
 
 Twenty worlds are a noisy judge (one world is 5 %), so the search only proposes: each set of gains it kept
 on its way is then measured on 50 worlds it never saw (validation seeds) and the best of them there is
@@ -21,8 +22,9 @@ Run from the repository root after a host build (`tools/run demo` builds it):
 
     .venv/bin/python tools/tune_balance.py --out build/tune_balance.json
 
-It takes about 40 minutes on two cores (10 strides a world). The table paths default to the built-in walk compiled with
-the robust recipe (README, "gaitc compile") and the stock RoboPlus forward walk; both are made if missing.
+It takes about 40 minutes on two cores (10 strides a world). The gaits are the built-in walk compiled
+with gaitc's defaults (the robust recipe, README "gaitc compile") and the stock RoboPlus forward walk,
+made in --tables if missing.
 """
 
 from __future__ import annotations
@@ -56,10 +58,6 @@ TRAVEL_SHARE_MIN = 0.5
 # ... and turns at most this much more than it (degrees).
 HEADING_EXCESS_MAX_DEG = 10.0
 
-# The robust built-in walk (README, "gaitc compile": the recipe of the first filtered gait that walks).
-ROBUST_RECIPE = ["--motion", "builtin", "--step-s", "1.0", "--double-support-s", "0.2",
-                 "--capture-margin-mm", "5", "--torso-tilt-max-deg", "5", "--capture-weight", "1000",
-                 "--torso-weight", "50", "--no-report"]
 # The stock walk runs its ankles at compliance level 6 (slope 64) and its arms at 7 (README, import-mtn).
 STOCK_SLOPES = ["--slope", "1:128,2:128,15:64,16:64,17:64,18:64"]
 
@@ -84,7 +82,8 @@ def ensure_tables(gaitc: Path, folder: Path) -> list[Gait]:
     robust, stock = folder / "robust_builtin.gtbl", folder / "stock_walk.gtbl"
     if not robust.exists():
         print(f"compiling the robust built-in walk into {robust} (about a minute)", file=sys.stderr)
-        run([str(gaitc), "compile", *ROBUST_RECIPE, "--no-check", "-o", str(robust)])
+        # gaitc's defaults, without the gate: its check uses the very gains being tuned.
+        run([str(gaitc), "compile", "--motion", "builtin", "--no-report", "--no-check", "-o", str(robust)])
     if not stock.exists():
         run([str(gaitc), "import-mtn", str(STOCK_MTN), "--pages", "5,6", "-o", str(stock)])
     return [Gait("robust built-in walk", robust, ()), Gait("stock RoboPlus walk", stock, tuple(STOCK_SLOPES))]
